@@ -1,0 +1,17 @@
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "none.hpp"
+#include "piezoflag/errors.hpp"
+
+namespace piezoflag {
+
+std::vector<std::string> fluid_model_names() { return {"none"}; }
+
+std::unique_ptr<FluidModel> make_fluid_model(const FluidParams& p) {
+  if (p.model == "none") return std::make_unique<NoFluid>();
+  throw InputError(fmt::format("fluid.model = \"{}\" is not a known fluid model; allowed: {}",
+                               p.model, fmt::join(fluid_model_names(), ", ")));
+}
+
+} // namespace piezoflag

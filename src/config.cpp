@@ -1,0 +1,554 @@
+/// \file config.cpp
+/// Case file reading (toml++), `--set` overrides, validation, and the resolved case.
+/// Every read marks its key as known, and a section's unknown keys are reported after
+/// its reads: the allowed-key lists in messages therefore cannot drift from the code.
+
+#include "config.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <utility>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <toml++/toml.h>
+
+#include "piezoflag/errors.hpp"
+#include "piezoflag/fluid_model.hpp"
+
+namespace piezoflag {
+namespace {
+
+// ---------------------------------------------------------------- enum names
+// One table per enum serves parsing, error messages, to_string and resolved_toml.
+
+template <class E> struct Named {
+  const char* name;
+  E value;
+};
+
+constexpr std::array kEnds{Named<Ends>{"clamped-free", Ends::ClampedFree},
+                           Named<Ends>{"pinned-free", Ends::PinnedFree},
+                           Named<Ends>{"pinned-pinned", Ends::PinnedPinned}};
+constexpr std::array kOrientations{Named<Orientation>{"inverted", Orientation::Inverted},
+                                   Named<Orientation>{"regular", Orientation::Regular}};
+constexpr std::array kShapes{Named<ShapeKind>{"straight", ShapeKind::Straight},
+                             Named<ShapeKind>{"sine", ShapeKind::Sine},
+                             Named<ShapeKind>{"arc", ShapeKind::Arc}};
+constexpr std::array kMethods{Named<Method>{"ida", Method::Ida},
+                              Named<Method>{"fixed_step", Method::FixedStep}};
+
+template <class E, std::size_t N>
+const char* name_of(const std::array<Named<E>, N>& table, E value) {
+  for (const auto& entry : table)
+    if (entry.value == value) return entry.name;
+  return "?"; // only reachable through a cast of an out-of-range integer
+}
+
+template <class E, std::size_t N>
+std::vector<std::string> names_of(const std::array<Named<E>, N>& table) {
+  std::vector<std::string> names;
+  for (const auto& entry : table) names.emplace_back(entry.name);
+  return names;
+}
+
+// ---------------------------------------------------------------- locations
+
+/// Source names of `--set` nodes start with this, so messages can say where they came from.
+constexpr std::string_view kOverridePrefix = "--set ";
+
+/// "case.toml:3:14", or "from --set flag.x=1" for a node that an override put there.
+std::string location(const toml::source_region& src) {
+  if (!src.path || src.path->empty()) return {};
+  if (src.path->starts_with(kOverridePrefix)) return "from " + *src.path;
+  return fmt::format("{}:{}:{}", *src.path, src.begin.line, src.begin.column);
+}
+
+[[noreturn]] void fail(const std::string& message, const toml::source_region& src) {
+  const std::string where = location(src);
+  throw InputError(where.empty() ? message : fmt::format("{} ({})", message, where));
+}
+
+// ---------------------------------------------------------------- value text
+
+/// Shortest text that reads back to the same double, and always reads back as a float.
+std::string real_text(double x) {
+  std::string s = fmt::format("{}", x);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0"; // "n": nan, inf
+  return s;
+}
+
+/// A TOML basic string, "..." with escapes: the same quotes as in messages' lists.
+std::string string_text(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+    case '"': out += "\\\""; break;
+    case '\\': out += "\\\\"; break;
+    case '\n': out += "\\n"; break;
+    case '\t': out += "\\t"; break;
+    case '\r': out += "\\r"; break;
+    default:
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+        out += fmt::format("\\u{:04X}", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      else
+        out += c;
+    }
+  }
+  return out + '"';
+}
+
+/// A node as the user would recognise it in a message.
+std::string value_text(const toml::node& node) {
+  if (auto v = node.as_floating_point()) return real_text(v->get());
+  if (auto v = node.as_integer()) return fmt::format("{}", v->get());
+  if (auto v = node.as_string()) return string_text(v->get());
+  if (auto a = node.as_array()) {
+    std::vector<std::string> items;
+    for (const auto& item : *a) items.push_back(value_text(item));
+    return fmt::format("[{}]", fmt::join(items, ", "));
+  }
+  if (node.is_table()) return "{ ... }";
+  std::ostringstream os; // booleans, dates and times
+  node.visit([&](const auto& v) { os << v; });
+  return os.str();
+}
+
+std::string type_text(const toml::node& node) {
+  std::ostringstream os;
+  os << node.type();
+  return os.str();
+}
+
+std::string quoted_list(const std::vector<std::string>& names) {
+  std::vector<std::string> quoted;
+  for (const auto& n : names) quoted.push_back(string_text(n));
+  return fmt::format("{}", fmt::join(quoted, ", "));
+}
+
+// ---------------------------------------------------------------- ranges
+
+/// An interval with open or closed ends; an infinite end means no bound on that side.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  double hi = std::numeric_limits<double>::infinity();
+  bool hi_open = false;
+
+  bool contains(double x) const {
+    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+  }
+  /// "4 <= n_segments <= 100000", "mass_ratio > 0", ...
+  std::string text(std::string_view name) const {
+    const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+    const char* lo_op = lo_open ? "<" : "<=";
+    const char* hi_op = hi_open ? "<" : "<=";
+    if (has_lo && has_hi) return fmt::format("{} {} {} {} {}", lo, lo_op, name, hi_op, hi);
+    if (has_lo) return fmt::format("{} {} {}", name, lo_open ? ">" : ">=", lo);
+    if (has_hi) return fmt::format("{} {} {}", name, hi_op, hi);
+    return fmt::format("{} finite", name);
+  }
+};
+
+Range at_least(double lo) { return {.lo = lo}; }
+Range above(double lo) { return {.lo = lo, .lo_open = true}; }
+Range between(double lo, double hi) { return {.lo = lo, .hi = hi}; }
+Range open_between(double lo, double hi) {
+  return {.lo = lo, .lo_open = true, .hi = hi, .hi_open = true};
+}
+/// |x| <= m
+Range magnitude(double m) { return between(-m, m); }
+
+constexpr double kTwoPi = 6.283185307179586;
+
+// ---------------------------------------------------------------- sections
+
+/// Reads the keys of one table. A missing table or key keeps the default already in
+/// the output; every read marks its key as known, and finish() rejects all others.
+class Section {
+public:
+  Section(const toml::table* table, std::string path) : table_(table), path_(std::move(path)) {}
+
+  /// The key's node (or null when absent), and the key is now an allowed one.
+  const toml::node* find(std::string_view key) {
+    known_.emplace_back(key);
+    return table_ ? table_->get(key) : nullptr;
+  }
+
+  std::string full(std::string_view key) const {
+    return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
+  }
+
+  /// Where the key is written, else where its section is: for checks spanning keys.
+  toml::source_region source(std::string_view key) const {
+    if (!table_) return {};
+    if (const toml::node* n = table_->get(key)) return n->source();
+    return table_->source();
+  }
+
+  [[noreturn]] void wrong_type(std::string_view key, const toml::node& n,
+                               std::string_view expected) const {
+    fail(fmt::format("{} = {} has the wrong type: expected {} (got {})", full(key),
+                     value_text(n), expected, type_text(n)),
+         n.source());
+  }
+
+  [[noreturn]] void out_of_range(std::string_view key, const toml::node& n,
+                                 const std::string& value, const std::string& allowed) const {
+    fail(fmt::format("{} = {} is out of range: allowed {}", full(key), value, allowed),
+         n.source());
+  }
+
+  /// A float; integers are taken as floats, non-finite values are rejected.
+  void real(std::string_view key, double& out, const Range& range) {
+    const toml::node* n = find(key);
+    if (!n) return;
+    double x = 0.0;
+    if (auto i = n->as_integer()) x = static_cast<double>(i->get());
+    else if (auto f = n->as_floating_point()) x = f->get();
+    else wrong_type(key, *n, "a number (float or integer)");
+    if (!std::isfinite(x))
+      fail(fmt::format("{} = {} is not a finite number: allowed {}", full(key), value_text(*n),
+                       range.text(key)),
+           n->source());
+    if (!range.contains(x)) out_of_range(key, *n, value_text(*n), range.text(key));
+    out = x;
+  }
+
+  /// An integer in [lo, hi]; a float, even a whole one, is a type error.
+  template <class Int>
+  void integer(std::string_view key, Int& out, std::int64_t lo,
+               std::int64_t hi = std::numeric_limits<Int>::max()) {
+    const toml::node* n = find(key);
+    if (!n) return;
+    auto i = n->as_integer();
+    if (!i) wrong_type(key, *n, "an integer");
+    const std::int64_t v = i->get();
+    if (v < lo || v > hi) {
+      // No upper bound worth stating when it is just the widest integer TOML has.
+      const std::string allowed = hi == std::numeric_limits<std::int64_t>::max()
+                                      ? fmt::format("{} >= {}", key, lo)
+                                      : fmt::format("{} <= {} <= {}", lo, key, hi);
+      out_of_range(key, *n, fmt::format("{}", v), allowed);
+    }
+    out = static_cast<Int>(v);
+  }
+
+  /// A non-empty string.
+  void text(std::string_view key, std::string& out) {
+    const toml::node* n = find(key);
+    if (!n) return;
+    auto s = n->as_string();
+    if (!s) wrong_type(key, *n, "a string");
+    if (s->get().empty()) out_of_range(key, *n, "\"\"", "a non-empty string");
+    out = s->get();
+  }
+
+  /// A string from a fixed list of names.
+  std::optional<std::string> word(std::string_view key, const std::vector<std::string>& allowed) {
+    const toml::node* n = find(key);
+    if (!n) return std::nullopt;
+    auto s = n->as_string();
+    if (!s) wrong_type(key, *n, fmt::format("a string, one of {}", quoted_list(allowed)));
+    for (const auto& name : allowed)
+      if (s->get() == name) return name;
+    fail(fmt::format("{} = {} is not allowed: expected one of {}", full(key),
+                     string_text(s->get()), quoted_list(allowed)),
+         n->source());
+  }
+
+  template <class E, std::size_t N>
+  void choice(std::string_view key, E& out, const std::array<Named<E>, N>& table) {
+    if (auto name = word(key, names_of(table)))
+      for (const auto& entry : table)
+        if (*name == entry.name) out = entry.value;
+  }
+
+  /// [x, y] with a nonzero norm, stored normalised.
+  void direction(std::string_view key, std::array<double, 2>& out) {
+    const toml::node* n = find(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number())
+      wrong_type(key, *n, "an array of 2 numbers [x, y]");
+    std::array<double, 2> v{};
+    for (std::size_t k = 0; k < 2; ++k)
+      v[k] = (*a)[k].is_integer() ? static_cast<double>(*(*a)[k].value<std::int64_t>())
+                                  : *(*a)[k].value<double>();
+    const double norm = std::hypot(v[0], v[1]);
+    if (!std::isfinite(norm) || norm == 0.0)
+      out_of_range(key, *n, value_text(*n), "a finite, nonzero vector [x, y]");
+    // A vector that is already unit length (to rounding) is kept as it is, so that
+    // resolved_toml -> parse_case returns the same bits instead of re-rounding them.
+    if (std::abs(norm - 1.0) > 4 * std::numeric_limits<double>::epsilon())
+      v = {v[0] / norm, v[1] / norm};
+    out = v;
+  }
+
+  /// A sub-table, e.g. [flag.initial]; absent gives an empty Section.
+  Section section(std::string_view key) {
+    const toml::node* n = find(key);
+    if (n && !n->is_table()) wrong_type(key, *n, fmt::format("a table [{}]", full(key)));
+    return Section(n ? n->as_table() : nullptr, full(key));
+  }
+
+  /// Rejects every key that no read asked for: typos must not pass silently.
+  void finish() const {
+    if (!table_) return;
+    for (auto&& [key, node] : *table_) {
+      const std::string_view k = key.str();
+      if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
+      const std::string allowed = fmt::format("{}", fmt::join(known_, ", "));
+      const std::string where = location(key.source());
+      const std::string what = path_.empty() && node.is_table()
+                                   ? fmt::format("unknown section [{}]", k)
+                                   : fmt::format("unknown key '{}'", full(k));
+      throw InputError(fmt::format("{}{}; allowed {}: {}", what,
+                                   where.empty() ? "" : " (" + where + ")",
+                                   path_.empty() ? "sections" : "keys in [" + path_ + "]",
+                                   allowed));
+    }
+  }
+
+private:
+  const toml::table* table_;
+  std::string path_;
+  std::vector<std::string> known_;
+};
+
+// ---------------------------------------------------------------- sections of a case
+
+void read_run(Section s, RunParams& run) {
+  s.real("t_end", run.t_end, above(0));
+  s.real("sample_dt", run.sample_dt, above(0));
+  s.real("field_dt", run.field_dt, at_least(0));
+  s.text("out", run.out);
+  s.finish();
+}
+
+void read_heave(Section s, HeaveParams& heave) {
+  s.real("amplitude", heave.amplitude, magnitude(0.5));
+  s.real("omega", heave.omega, at_least(0));
+  s.finish();
+  if (heave.active() && heave.omega <= 0)
+    fail(fmt::format("{} = {} is out of range: allowed omega > 0 when {} != 0 (here {})",
+                     s.full("omega"), heave.omega, s.full("amplitude"), heave.amplitude),
+         s.source("omega"));
+}
+
+void read_flag(Section s, FlagParams& flag) {
+  s.integer("n_segments", flag.n_segments, 4, 100000);
+  s.real("mass_ratio", flag.mass_ratio, above(0));
+  s.real("stiffness", flag.stiffness, above(0));
+  s.real("froude", flag.froude, at_least(0));
+  s.direction("gravity_direction", flag.gravity_direction);
+  s.choice("ends", flag.ends, kEnds);
+  s.choice("orientation", flag.orientation, kOrientations);
+
+  Section initial = s.section("initial");
+  initial.choice("shape", flag.initial.shape, kShapes);
+  initial.real("amplitude", flag.initial.amplitude, magnitude(0.5));
+  initial.real("curvature", flag.initial.curvature, magnitude(kTwoPi));
+  initial.finish();
+
+  read_heave(s.section("heave"), flag.heave);
+  s.finish();
+}
+
+void read_circuit(Section s, CircuitParams& c) {
+  s.real("alpha", c.alpha, between(0, 10));
+  s.real("beta", c.beta, above(0));
+  s.real("omega0", c.omega0, at_least(0));
+  s.finish();
+}
+
+void read_fluid(Section s, FluidParams& f) {
+  if (auto name = s.word("model", fluid_model_names())) f.model = *name;
+  s.finish();
+}
+
+void read_solver(Section s, SolverParams& p) {
+  s.choice("method", p.method, kMethods);
+  s.real("rtol", p.rtol, open_between(0, 1));
+  s.real("atol", p.atol, above(0));
+  s.real("dt", p.dt, above(0));
+  s.integer("max_order", p.max_order, 1, 5);
+  s.real("max_step", p.max_step, at_least(0));
+  s.integer("max_steps", p.max_steps, 1);
+  s.real("newton_tol", p.newton_tol, above(0));
+  s.integer("newton_max_iter", p.newton_max_iter, 1);
+  s.finish();
+}
+
+Params read_case(const toml::table& doc) {
+  Params p;
+  Section root(&doc, "");
+  read_run(root.section("run"), p.run);
+  read_flag(root.section("flag"), p.flag);
+  read_circuit(root.section("circuit"), p.circuit);
+  read_fluid(root.section("fluid"), p.fluid);
+  read_solver(root.section("solver"), p.solver);
+  root.finish();
+  return p;
+}
+
+// ---------------------------------------------------------------- overrides
+
+/// Tables merge key by key, so `--set flag.initial.shape=arc` keeps the rest of
+/// [flag.initial]; anything else replaces what was there.
+void merge(toml::table& into, toml::table&& from) {
+  for (auto&& [key, node] : from) {
+    toml::table* sub = node.as_table();
+    toml::table* target = into.get_as<toml::table>(key.str());
+    if (sub && target) merge(*target, std::move(*sub));
+    else into.insert_or_assign(key, std::move(node));
+  }
+}
+
+bool is_bare_key_path(std::string_view key) {
+  if (key.empty() || key.front() == '.' || key.back() == '.' ||
+      key.find("..") != std::string_view::npos)
+    return false;
+  for (char c : key)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+      return false;
+  return true;
+}
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return {};
+  return s.substr(first, s.find_last_not_of(" \t") - first + 1);
+}
+
+/// `section.key=value` as a one-entry TOML document whose nodes carry "--set ..." as
+/// their source, so every later message can say the value came from the command line.
+toml::table parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos)
+    throw InputError(fmt::format("malformed --set '{}': expected section.key=value", text));
+  const std::string key(trim(std::string_view(text).substr(0, eq)));
+  const std::string value(trim(std::string_view(text).substr(eq + 1)));
+  if (!is_bare_key_path(key))
+    throw InputError(fmt::format(
+        "malformed --set '{}': expected section.key=value with a dotted key such as "
+        "flag.stiffness",
+        text));
+  const std::string source = std::string(kOverridePrefix) + text;
+  toml::table doc;
+  try {
+    doc = toml::parse(key + " = " + value, std::string_view(source));
+  } catch (const toml::parse_error&) {
+    // Not a TOML value: take it as a plain string, so `solver.method=ida` works.
+    try {
+      doc = toml::parse(key + " = " + string_text(value), std::string_view(source));
+    } catch (const toml::parse_error& e) { // e.g. bytes that are not UTF-8
+      throw InputError(fmt::format("malformed --set '{}': {}", text, e.description()));
+    }
+  }
+  // A value with a newline in it could smuggle in more keys; allow exactly one path.
+  const toml::table* level = &doc;
+  std::string_view rest = key;
+  while (true) {
+    if (level->size() != 1)
+      throw InputError(fmt::format("malformed --set '{}': expected a single value", text));
+    const auto dot = rest.find('.');
+    if (dot == std::string_view::npos) break;
+    level = level->get_as<toml::table>(rest.substr(0, dot));
+    rest = rest.substr(dot + 1);
+  }
+  return doc;
+}
+
+} // namespace
+
+// ---------------------------------------------------------------- public
+
+const char* to_string(Ends e) { return name_of(kEnds, e); }
+const char* to_string(Orientation o) { return name_of(kOrientations, o); }
+const char* to_string(ShapeKind s) { return name_of(kShapes, s); }
+const char* to_string(Method m) { return name_of(kMethods, m); }
+
+Params parse_case(std::string_view toml_text, const std::string& source_name,
+                  const std::vector<std::string>& overrides) {
+  toml::table doc;
+  try {
+    doc = toml::parse(toml_text, std::string_view(source_name));
+  } catch (const toml::parse_error& e) {
+    fail(fmt::format("TOML syntax error: {}", e.description()), e.source());
+  }
+  for (const std::string& text : overrides) merge(doc, parse_override(text));
+  return read_case(doc);
+}
+
+Params load_case(const std::string& path, const std::vector<std::string>& overrides) {
+  if (std::filesystem::is_directory(path))
+    throw InputError(fmt::format("cannot open case file '{}': it is a directory", path));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("cannot open case file '{}': {}", path, std::strerror(errno)));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(fmt::format("cannot read case file '{}'", path));
+  return parse_case(text.str(), path, overrides);
+}
+
+std::string resolved_toml(const Params& p) {
+  const auto& f = p.flag;
+  const auto& s = p.solver;
+  std::string out =
+      "# The case as resolved: every key, defaults filled in (piezoflag run config.toml\n"
+      "# repeats the run).\n";
+  const auto line = [&out](std::string_view key, const std::string& value) {
+    out += fmt::format("{} = {}\n", key, value);
+  };
+  out += "\n[run]\n";
+  line("t_end", real_text(p.run.t_end));
+  line("sample_dt", real_text(p.run.sample_dt));
+  line("field_dt", real_text(p.run.field_dt));
+  line("out", string_text(p.run.out));
+  out += "\n[flag]\n";
+  line("n_segments", fmt::format("{}", f.n_segments));
+  line("mass_ratio", real_text(f.mass_ratio));
+  line("stiffness", real_text(f.stiffness));
+  line("froude", real_text(f.froude));
+  line("gravity_direction", fmt::format("[{}, {}]", real_text(f.gravity_direction[0]),
+                                        real_text(f.gravity_direction[1])));
+  line("ends", string_text(to_string(f.ends)));
+  line("orientation", string_text(to_string(f.orientation)));
+  out += "\n[flag.initial]\n";
+  line("shape", string_text(to_string(f.initial.shape)));
+  line("amplitude", real_text(f.initial.amplitude));
+  line("curvature", real_text(f.initial.curvature));
+  out += "\n[flag.heave]\n";
+  line("amplitude", real_text(f.heave.amplitude));
+  line("omega", real_text(f.heave.omega));
+  out += "\n[circuit]\n";
+  line("alpha", real_text(p.circuit.alpha));
+  line("beta", real_text(p.circuit.beta));
+  line("omega0", real_text(p.circuit.omega0));
+  out += "\n[fluid]\n";
+  line("model", string_text(p.fluid.model));
+  out += "\n[solver]\n";
+  line("method", string_text(to_string(s.method)));
+  line("rtol", real_text(s.rtol));
+  line("atol", real_text(s.atol));
+  line("dt", real_text(s.dt));
+  line("max_order", fmt::format("{}", s.max_order));
+  line("max_step", real_text(s.max_step));
+  line("max_steps", fmt::format("{}", s.max_steps));
+  line("newton_tol", real_text(s.newton_tol));
+  line("newton_max_iter", fmt::format("{}", s.newton_max_iter));
+  return out;
+}
+
+} // namespace piezoflag

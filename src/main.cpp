@@ -1,0 +1,69 @@
+// piezoflag: the command line. One try/catch: bad input exits 2, a solver that gave up
+// exits 3 (its partial results are kept and marked), anything else exits 1.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <fstream>
+#include <iterator>
+
+#include "bench/bench_structure.hpp"
+#include "config.hpp"
+#include "piezoflag/errors.hpp"
+#include "run_driver.hpp"
+
+using namespace piezoflag;
+
+int main(int argc, char** argv) {
+  CLI::App app{"piezoflag: piezoelectric flag energy harvesters (structure, circuit, flow)"};
+  app.require_subcommand(1);
+
+  std::string case_file, out_dir;
+  std::vector<std::string> overrides;
+  bool quiet = false;
+  auto* run = app.add_subcommand("run", "run one case and write its run directory");
+  run->add_option("case", case_file, "case file (TOML)")->required();
+  run->add_option("--out", out_dir, "run directory (default: [run] out)");
+  run->add_option("--set", overrides, "override a key: section.key=value (repeatable)");
+  run->add_flag("-q,--quiet", quiet, "no progress lines on stderr");
+
+  auto* bench = app.add_subcommand("bench", "benchmarks that print measured ratios");
+  bench->require_subcommand(1);
+  StructureBenchOptions bopt;
+  auto* bstruct = bench->add_subcommand(
+      "structure", "IDA vs the paper's fixed-step scheme, pinned-pinned beam (paper A.2.2)");
+  bstruct->add_option("--out", bopt.out, "directory for the table and the plot");
+  bstruct->add_option("--n-segments", bopt.n_segments, "N")->check(CLI::Range(4, 100000));
+  bstruct->add_option("--rtol", bopt.rtols, "IDA relative tolerances");
+  bstruct->add_option("--dt", bopt.dts, "fixed-step time steps");
+  bstruct->add_option("--t-end", bopt.t_end, "end time")->check(CLI::PositiveNumber);
+  bstruct->add_flag("!--no-plot", bopt.plot, "skip the matplotlib plot");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  try {
+    if (*run) {
+      Params p = load_case(case_file, overrides);
+      if (!out_dir.empty()) p.run.out = out_dir;
+      const int rc = run_case(p, p.run.out, !quiet);
+      const auto summary = std::filesystem::path(p.run.out) / "summary.json";
+      std::ifstream in(summary);
+      fmt::print("{}\n{}", summary.string(), std::string(std::istreambuf_iterator<char>(in), {}));
+      return rc;
+    }
+    if (*bstruct) return bench_structure(bopt);
+  } catch (const InputError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  } catch (const SolverError& e) {
+    fmt::print(stderr, "solver error: {}\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

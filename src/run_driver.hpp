@@ -1,0 +1,51 @@
+#pragma once
+/// \file run_driver.hpp
+/// One run of a case: build the structure (and the fluid, when it exerts a load), step
+/// time, hand samples and snapshots to a sink, summarize. `run_case` writes the run
+/// directory of DESIGN.md §6; `simulate` is the same loop in memory for tests and benchmarks.
+
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "beam.hpp"
+#include "piezoflag/params.hpp"
+#include "piezoflag/results.hpp"
+
+namespace piezoflag {
+
+/// An initial state other than [flag.initial] (e.g. a harmonic state); empty vectors
+/// take the defaults (velocity of the held end, zero voltage and flux).
+struct InitialState {
+  std::vector<Vec2> X, V;
+  std::vector<double> volt, phi;
+};
+
+/// Receives what a run produces, in time order.
+struct RunSink {
+  std::function<void(const Sample&)> on_sample;
+  std::function<void(const FieldSnapshot&)> on_field;
+};
+
+struct RunOutput {
+  std::vector<Sample> samples;
+  SolverStats stats;
+  std::string status = "complete"; ///< "complete" or "partial"
+  std::string reason;              ///< why partial
+  int n_segments = 0;
+};
+
+/// Integrate the case in memory. A solver failure ends the run early with status
+/// "partial" and the reason; it does not throw.
+RunOutput simulate(const Params& p, const InitialState* init = nullptr,
+                   const RunSink* sink = nullptr, bool progress = false);
+
+/// Summary of a run (summary.json): Cp, frequency, amplitude, response mode, cost, status.
+nlohmann::json summarize(const Params& p, const RunOutput& out);
+
+/// Run the case and write its run directory. Returns the exit status: 0 complete, 3 partial.
+int run_case(const Params& p, const std::filesystem::path& out_dir, bool progress = true);
+
+} // namespace piezoflag

@@ -1,0 +1,247 @@
+#include "validation/analytic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+namespace piezoflag::analytic {
+
+namespace {
+
+using cplx = std::complex<double>;
+constexpr cplx I{0.0, 1.0};
+
+void check_params(const LinearBeam& p) {
+  if (!(p.m_star > 0) || !(p.K_star > 0) || !(p.beta > 0) || !(p.alpha >= 0) ||
+      !(p.omega0 >= 0))
+    throw std::invalid_argument(
+        "analytic::LinearBeam: need m_star > 0, K_star > 0, alpha >= 0, beta > 0, "
+        "omega0 >= 0; got m_star = " + std::to_string(p.m_star) +
+        ", K_star = " + std::to_string(p.K_star) + ", alpha = " + std::to_string(p.alpha) +
+        ", beta = " + std::to_string(p.beta) + ", omega0 = " + std::to_string(p.omega0));
+}
+
+void check_omega(double omega, bool zero_allowed) {
+  if (!(omega > 0 || (zero_allowed && omega == 0)))
+    throw std::invalid_argument("analytic: heave frequency omega must be " +
+                                std::string(zero_allowed ? ">= 0" : "> 0") +
+                                ", got " + std::to_string(omega));
+}
+
+/// The circuit's impedance-like denominator beta (omega0^2 - omega^2) + i omega,
+/// i.e. (i omega)^2 beta + i omega + beta omega0^2.
+cplx circuit_denominator(const LinearBeam& p, double omega) {
+  return cplx{p.beta * (p.omega0 * p.omega0 - omega * omega), omega};
+}
+
+/// Coefficients (a, b, c, d) of Y = a cos(ks) + b sin(ks) + c e^{-ks} + d e^{-k(1-s)}.
+/// The decaying exponentials replace cosh/sinh: the same solution space, but every
+/// basis function is O(1) on [0,1] (Re k > 0), so the 4x4 system stays well
+/// conditioned where cosh k ~ sinh k would cancel (large k).
+Eigen::Vector4cd heave_coefficients(cplx k) {
+  const cplx E = std::exp(-k);
+  const cplx c1 = std::cos(k), s1 = std::sin(k);
+  Eigen::Matrix4cd M;
+  // rows: Y(0) = 1, Y'(0)/k = 0, Y''(1)/k^2 = 0, Y'''(1)/k^3 = 0
+  M << 1.0, 0.0, 1.0, E,
+       0.0, 1.0, -1.0, E,
+       -c1, -s1, E, 1.0,
+       s1, -c1, -E, 1.0;
+  Eigen::Vector4cd rhs(1.0, 0.0, 0.0, 0.0);
+  return M.fullPivLu().solve(rhs);
+}
+
+} // namespace
+
+cplx circuit_transfer(const LinearBeam& p, double omega) {
+  check_params(p);
+  check_omega(omega, false);
+  return p.alpha * std::sqrt(p.K_star) * p.beta * omega * omega /
+         circuit_denominator(p, omega);
+}
+
+cplx effective_stiffness(const LinearBeam& p, double omega) {
+  check_params(p);
+  check_omega(omega, false);
+  // M = K Y'' - alpha sqrt(K) H Y''
+  return p.K_star - p.alpha * std::sqrt(p.K_star) * circuit_transfer(p, omega);
+}
+
+cplx heave_kappa(const LinearBeam& p, double omega) {
+  check_params(p);
+  check_omega(omega, true);
+  if (omega == 0) return 0.0;
+  const cplx k4 = omega * omega / (p.m_star * effective_stiffness(p, omega));
+  return std::sqrt(std::sqrt(k4)); // principal root: arg k4 in (-pi, 0] -> Re k > 0
+}
+
+namespace {
+
+/// The harmonic state of one heave frequency: wavenumber, circuit transfer and the
+/// coefficients of the shape, solved once and evaluated at many s.
+struct HeaveSolution {
+  double omega;
+  cplx k, H;
+  Eigen::Vector4cd c;
+};
+
+HeaveSolution solve_heave(const LinearBeam& p, double omega) {
+  const cplx k = heave_kappa(p, omega); // validates p and omega
+  if (omega == 0) return HeaveSolution{0.0, 0.0, 0.0, Eigen::Vector4cd(1.0, 0.0, 0.0, 0.0)};
+  return HeaveSolution{omega, k, circuit_transfer(p, omega), heave_coefficients(k)};
+}
+
+HarmonicShape shape_at(const HeaveSolution& h, double s) {
+  if (h.omega == 0) return HarmonicShape{1.0, 0.0, 0.0, 0.0, 0.0, 0.0}; // rigid, static
+  const cplx k = h.k;
+  const auto& c = h.c;
+  const cplx cs = std::cos(k * s), sn = std::sin(k * s);
+  const cplx e0 = std::exp(-k * s), e1 = std::exp(-k * (1.0 - s));
+  HarmonicShape r;
+  r.Y = c[0] * cs + c[1] * sn + c[2] * e0 + c[3] * e1;
+  r.Y_s = k * (-c[0] * sn + c[1] * cs - c[2] * e0 + c[3] * e1);
+  r.Y_ss = k * k * (-c[0] * cs - c[1] * sn + c[2] * e0 + c[3] * e1);
+  r.Y_sss = k * k * k * (c[0] * sn - c[1] * cs - c[2] * e0 + c[3] * e1);
+  r.V = h.H * r.Y_ss;
+  r.Phi = r.V / (I * h.omega); // phi_t = v
+  return r;
+}
+
+void check_s(double s) {
+  if (!(s >= 0 && s <= 1))
+    throw std::invalid_argument("analytic::heave_shape: s must be in [0, 1], got " +
+                                std::to_string(s));
+}
+
+} // namespace
+
+HarmonicShape heave_shape(const LinearBeam& p, double omega, double s) {
+  check_s(s);
+  return shape_at(solve_heave(p, omega), s);
+}
+
+cplx heave_tip_transfer(const LinearBeam& p, double omega) {
+  return heave_shape(p, omega, 1.0).Y;
+}
+
+double heave_mean_resistor_power(const LinearBeam& p, double omega) {
+  const HeaveSolution h = solve_heave(p, omega);
+  if (omega == 0) return 0.0;
+  // Composite 5-point Gauss–Legendre: |V|^2 is smooth and oscillates ~ Re(k)/pi times
+  // over [0,1]; panels of width <= 1/(4 + 2|k|) keep the rule exact to round-off.
+  static constexpr double x[5] = {0.0, -0.5384693101056831, 0.5384693101056831,
+                                  -0.9061798459386640, 0.9061798459386640};
+  static constexpr double w[5] = {0.5688888888888889, 0.4786286704993665,
+                                  0.4786286704993665, 0.2369268850561891,
+                                  0.2369268850561891};
+  const int panels = 4 + 2 * static_cast<int>(std::ceil(std::abs(h.k)));
+  const double width = 1.0 / panels;
+  double sum = 0.0;
+  for (int j = 0; j < panels; ++j)
+    for (int q = 0; q < 5; ++q) {
+      const double s = (j + 0.5 + 0.5 * x[q]) * width;
+      sum += w[q] * 0.5 * width * std::norm(shape_at(h, s).V);
+    }
+  return sum / (2.0 * p.beta);
+}
+
+double central_difference_lambda(int n_segments, int mode) {
+  if (n_segments < 1 || mode < 1 || mode >= n_segments)
+    throw std::invalid_argument("analytic::central_difference_lambda: need n_segments >= 1 "
+                                "and 1 <= mode < n_segments, got n_segments = " +
+                                std::to_string(n_segments) + ", mode = " +
+                                std::to_string(mode));
+  const double N = n_segments;
+  const double h = std::sin(mode * std::numbers::pi / (2.0 * N));
+  return 4.0 * N * N * h * h;
+}
+
+namespace {
+
+/// A of z' = A z, z = (Y, Y_t, W[, Phi]); see PinnedMode in the header.
+Eigen::MatrixXd pinned_system_matrix(const LinearBeam& p, double lambda) {
+  const bool rlc = p.omega0 > 0;
+  const int n = rlc ? 4 : 3;
+  const double sk = std::sqrt(p.K_star);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+  A(0, 1) = 1.0;
+  A(1, 0) = -p.m_star * p.K_star * lambda * lambda;
+  A(1, 2) = -p.alpha * p.m_star * sk * lambda;
+  A(2, 1) = p.alpha * sk * lambda; // from Q_t = W_t - alpha sqrt(K) lambda Y_t
+  A(2, 2) = -1.0 / p.beta;
+  if (rlc) {
+    A(2, 3) = -p.omega0 * p.omega0;
+    A(3, 2) = 1.0;
+  }
+  return A;
+}
+
+/// Eigenvector matrices this ill-conditioned would lose more than ~8 digits.
+constexpr double kMaxEigenvectorCondition = 1e8;
+
+double condition_number(const Eigen::MatrixXcd& V) {
+  Eigen::JacobiSVD<Eigen::MatrixXcd> svd(V);
+  const auto& sv = svd.singularValues();
+  const double smin = sv[sv.size() - 1];
+  return smin > 0 ? sv[0] / smin : INFINITY;
+}
+
+} // namespace
+
+PinnedMode::PinnedMode(const LinearBeam& p, double a, double lambda)
+    : p_(p), lambda_(lambda) {
+  check_params(p);
+  if (!(lambda > 0) || !std::isfinite(a))
+    throw std::invalid_argument("analytic::PinnedMode: need lambda > 0 and a finite, got "
+                                "lambda = " + std::to_string(lambda) +
+                                ", a = " + std::to_string(a));
+  A_ = pinned_system_matrix(p, lambda);
+  z0_ = Eigen::VectorXd::Zero(A_.rows());
+  z0_[0] = a;
+
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A_);
+  if (es.info() != Eigen::Success) throw std::runtime_error("PinnedMode: EigenSolver failed");
+  eigenvalues_ = es.eigenvalues();
+  eigenvectors_ = es.eigenvectors();
+  use_eigen_ = condition_number(eigenvectors_) < kMaxEigenvectorCondition;
+  if (use_eigen_) coefficients_ = eigenvectors_.fullPivLu().solve(z0_.cast<cplx>());
+}
+
+Eigen::VectorXd PinnedMode::evaluate(double t) const {
+  if (!use_eigen_) return (A_ * t).exp() * z0_;
+  Eigen::VectorXcd w = coefficients_;
+  for (Eigen::Index j = 0; j < w.size(); ++j) w[j] *= std::exp(eigenvalues_[j] * t);
+  // complex-conjugate pairs make the sum real; drop the round-off imaginary part
+  return (eigenvectors_ * w).real();
+}
+
+double PinnedMode::y_amp(double t) const { return evaluate(t)[0]; }
+
+double PinnedMode::v_amp(double t) const { return evaluate(t)[2]; }
+
+ModalState PinnedMode::state(double t) const {
+  const Eigen::VectorXd z = evaluate(t);
+  return ModalState{z[0], z[1], z[2], z.size() > 3 ? z[3] : 0.0};
+}
+
+double PinnedMode::energy(double t) const {
+  const ModalState z = state(t);
+  const double w0 = p_.omega0;
+  return z.y_t * z.y_t / (2.0 * p_.m_star) +
+         p_.K_star * lambda_ * lambda_ * z.y * z.y / 2.0 + z.v * z.v / 2.0 +
+         w0 * w0 * z.phi * z.phi / 2.0;
+}
+
+std::vector<cplx> PinnedMode::frequencies() const {
+  std::vector<cplx> s(eigenvalues_.begin(), eigenvalues_.end());
+  std::sort(s.begin(), s.end(), [](cplx x, cplx y) {
+    return x.imag() != y.imag() ? x.imag() > y.imag() : x.real() > y.real();
+  });
+  return s;
+}
+
+} // namespace piezoflag::analytic

@@ -1,0 +1,188 @@
+#include "ida_integrator.hpp"
+
+#include <cmath>
+#include <ctime>
+#include <fmt/format.h>
+#include <idas/idas.h>
+
+#include "piezoflag/errors.hpp"
+
+namespace piezoflag {
+
+namespace {
+
+IdaIntegrator* self(void* user_data) { return static_cast<IdaIntegrator*>(user_data); }
+
+int residual_tramp(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* ud) {
+  return self(ud)->residual_cb(t, y, yp, r);
+}
+int jacobian_tramp(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J,
+                   void* ud, N_Vector, N_Vector, N_Vector) {
+  return self(ud)->jacobian_cb(t, cj, y, J);
+}
+int quadrature_tramp(realtype t, N_Vector y, N_Vector yp, N_Vector q, void* ud) {
+  return self(ud)->quadrature_cb(t, y, yp, q);
+}
+void error_tramp(int code, const char*, const char* function, char* msg, void* ud) {
+  self(ud)->error_cb(code, function, msg);
+}
+
+bool all_finite(const double* v, long n) {
+  for (long i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+} // namespace
+
+IdaIntegrator::IdaIntegrator(const Beam& beam, const SolverParams& p, double t_stop)
+    : beam_(beam), p_(p), t_stop_(t_stop), pattern_(beam.layout().size) {}
+
+IdaIntegrator::~IdaIntegrator() { IDAFree(&mem_); }
+
+void IdaIntegrator::check(int flag, const char* call) const {
+  if (flag >= 0) return;
+  throw SolverError(fmt::format("{} failed at t = {:.6g}: {} ({}){}", call, t_,
+                                IDAGetReturnFlagName(flag), flag,
+                                last_error_.empty() ? "" : ": " + last_error_),
+                    t_);
+}
+
+void IdaIntegrator::initialize(double t0, const std::vector<double>& y0,
+                               const std::vector<double>& yp0) {
+  const BeamLayout& L = beam_.layout();
+  const long n = L.size;
+  t_ = t0;
+  y_out_ = y0;
+  y_ = sun::make_vector(n, ctx_);
+  yp_ = sun::make_vector(n, ctx_);
+  std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(y_.get()));
+  std::copy(yp0.begin(), yp0.end(), N_VGetArrayPointer(yp_.get()));
+
+  mem_ = sun::not_null(IDACreate(ctx_), "IDACreate");
+  check(IDASetErrHandlerFn(mem_, error_tramp, this), "IDASetErrHandlerFn");
+  check(IDAInit(mem_, residual_tramp, t0, y_.get(), yp_.get()), "IDAInit");
+  check(IDASetUserData(mem_, this), "IDASetUserData");
+
+  // Algebraic variables (tension, GGL multiplier) stay out of the error test: the index-2
+  // system's algebraic components converge one order lower and would force tiny steps.
+  id_ = sun::make_vector(n, ctx_);
+  const std::vector<double> mask = beam_.differential_mask();
+  std::copy(mask.begin(), mask.end(), N_VGetArrayPointer(id_.get()));
+  check(IDASetId(mem_, id_.get()), "IDASetId");
+  check(IDASetSuppressAlg(mem_, SUNTRUE), "IDASetSuppressAlg");
+  // The algebraic variables enter the Newton convergence test only: an index-2 multiplier
+  // converges like 1/h, so a tight absolute tolerance on it stalls the corrector at small h.
+  atol_ = sun::make_vector(n, ctx_);
+  double* at = N_VGetArrayPointer(atol_.get());
+  for (long i = 0; i < n; ++i) at[i] = mask[i] > 0 ? p_.atol : algebraic_atol();
+  check(IDASVtolerances(mem_, p_.rtol, atol_.get()), "IDASVtolerances");
+
+  beam_.jacobian(t0, 1.0, y0.data(), pattern_, kin_); // records the sparsity pattern
+  A_ = sun::make_csc(pattern_, ctx_);
+  ls_ = sun::LinearSolver(sun::not_null(SUNLinSol_KLU(y_.get(), A_.get(), ctx_), "SUNLinSol_KLU"));
+  check(IDASetLinearSolver(mem_, ls_.get(), A_.get()), "IDASetLinearSolver");
+  check(IDASetJacFn(mem_, jacobian_tramp), "IDASetJacFn");
+
+  check(IDASetMaxNumSteps(mem_, p_.max_steps), "IDASetMaxNumSteps");
+  check(IDASetMaxOrd(mem_, p_.max_order), "IDASetMaxOrd");
+  if (p_.max_step > 0) check(IDASetMaxStep(mem_, p_.max_step), "IDASetMaxStep");
+  check(IDASetStopTime(mem_, t_stop_), "IDASetStopTime");
+
+  q_ = sun::make_vector(2, ctx_);
+  N_VConst(0.0, q_.get());
+  check(IDAQuadInit(mem_, quadrature_tramp, q_.get()), "IDAQuadInit");
+  check(IDAQuadSStolerances(mem_, p_.rtol, p_.atol), "IDAQuadSStolerances");
+  check(IDASetQuadErrCon(mem_, SUNTRUE), "IDASetQuadErrCon");
+  w_in_ = w_r_ = 0.0;
+}
+
+void IdaIntegrator::advance_to(double t) {
+  if (t <= t_) return;
+  realtype tret = t_;
+  const int flag = IDASolve(mem_, std::min(t, t_stop_), &tret, y_.get(), yp_.get(), IDA_NORMAL);
+  rethrow_callback_error();
+  if (flag < 0) {
+    IDAGetCurrentTime(mem_, &tret);
+    t_ = tret;
+    check(flag, "IDASolve");
+  }
+  t_ = tret;
+  const double* y = N_VGetArrayPointer(y_.get());
+  y_out_.assign(y, y + beam_.layout().size);
+  if (!all_finite(y, beam_.layout().size))
+    throw SolverError(fmt::format("the solution is not finite at t = {:.6g}", t_), t_);
+  check(IDAGetQuad(mem_, &tret, q_.get()), "IDAGetQuad");
+  w_in_ = NV_Ith_S(q_.get(), 0);
+  w_r_ = NV_Ith_S(q_.get(), 1);
+}
+
+void IdaIntegrator::rethrow_callback_error() {
+  if (callback_error_) {
+    auto e = callback_error_;
+    callback_error_ = nullptr;
+    std::rethrow_exception(e);
+  }
+}
+
+int IdaIntegrator::residual_cb(double t, N_Vector y, N_Vector yp, N_Vector r) {
+  try {
+    const double* yy = N_VGetArrayPointer(y);
+    beam_.residual(t, yy, N_VGetArrayPointer(yp), N_VGetArrayPointer(r), kin_);
+    // A non-finite residual is recoverable: IDA retries with a smaller step.
+    return all_finite(N_VGetArrayPointer(r), beam_.layout().size) ? 0 : 1;
+  } catch (...) {
+    callback_error_ = std::current_exception();
+    return -1;
+  }
+}
+
+int IdaIntegrator::jacobian_cb(double t, double cj, N_Vector y, SUNMatrix J) {
+  try {
+    beam_.jacobian(t, cj, N_VGetArrayPointer(y), pattern_, kin_);
+    sun::copy_into(pattern_, J);
+    return 0;
+  } catch (...) {
+    callback_error_ = std::current_exception();
+    return -1;
+  }
+}
+
+int IdaIntegrator::quadrature_cb(double t, N_Vector y, N_Vector, N_Vector q) {
+  try {
+    const double* yy = N_VGetArrayPointer(y);
+    beam_.evaluate(t, yy, kin_);
+    NV_Ith_S(q, 0) = beam_.input_power(kin_);
+    NV_Ith_S(q, 1) = beam_.resistor_power(kin_);
+    return 0;
+  } catch (...) {
+    callback_error_ = std::current_exception();
+    return -1;
+  }
+}
+
+void IdaIntegrator::error_cb(int code, const char* function, const char* msg) {
+  // Keep IDA's message for the exception instead of printing it to stderr.
+  if (code < 0) last_error_ = fmt::format("{}: {}", function, msg);
+}
+
+SolverStats IdaIntegrator::stats() const {
+  SolverStats s;
+  if (!mem_) return s;
+  long v = 0;
+  IDAGetNumSteps(mem_, &v);
+  s.steps = v;
+  IDAGetNumResEvals(mem_, &v);
+  s.residual_evals = v;
+  IDAGetNumJacEvals(mem_, &v);
+  s.jacobian_evals = v;
+  IDAGetNumNonlinSolvIters(mem_, &v);
+  s.nonlinear_iters = v;
+  IDAGetNumNonlinSolvConvFails(mem_, &v);
+  s.nonlinear_conv_fails = v;
+  IDAGetNumErrTestFails(mem_, &v);
+  s.error_test_fails = v;
+  return s;
+}
+
+} // namespace piezoflag

@@ -1,0 +1,58 @@
+#pragma once
+/// \file ida_integrator.hpp
+/// The beam–circuit DAE integrated by SUNDIALS IDAS (variable-order BDF, KLU on the
+/// analytic CSC Jacobian). IDAS rather than IDA only for its quadratures: the cumulative
+/// works w_in and w_r are integrated on the same steps and error-controlled with the state.
+
+#include <cstdlib>
+#include <exception>
+#include <string>
+
+#include "integrator.hpp"
+#include "sundials_raii.hpp"
+
+namespace piezoflag {
+
+class IdaIntegrator final : public StructureIntegrator {
+public:
+  IdaIntegrator(const Beam& beam, const SolverParams& p, double t_stop);
+  ~IdaIntegrator() override;
+
+  void initialize(double t0, const std::vector<double>& y0,
+                  const std::vector<double>& yp0) override;
+  void advance_to(double t) override;
+  double time() const override { return t_; }
+  const std::vector<double>& state() const override { return y_out_; }
+  double w_in() const override { return w_in_; }
+  double w_r() const override { return w_r_; }
+  SolverStats stats() const override;
+  std::string name() const override { return "ida"; }
+
+  // C callbacks (public so the trampolines can reach them; not for users).
+  int residual_cb(double t, N_Vector y, N_Vector yp, N_Vector r);
+  int jacobian_cb(double t, double cj, N_Vector y, SUNMatrix J);
+  int quadrature_cb(double t, N_Vector y, N_Vector yp, N_Vector q);
+  void error_cb(int code, const char* function, const char* msg);
+
+private:
+  void check(int flag, const char* call) const;
+  double algebraic_atol() const { return std::getenv("PF_ALG_ATOL") ? std::atof(std::getenv("PF_ALG_ATOL")) : 1.0; }
+  void rethrow_callback_error();
+
+  const Beam& beam_;
+  SolverParams p_;
+  double t_stop_;
+  sun::Context ctx_; // first: destroyed last
+  sun::Vector y_, yp_, q_, id_, atol_;
+  sun::Matrix A_;
+  sun::LinearSolver ls_;
+  void* mem_ = nullptr;
+  SparsePattern pattern_;
+  BeamKinematics kin_;
+  std::vector<double> y_out_;
+  double t_ = 0, w_in_ = 0, w_r_ = 0;
+  std::string last_error_;
+  std::exception_ptr callback_error_;
+};
+
+} // namespace piezoflag

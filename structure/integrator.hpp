@@ -1,0 +1,41 @@
+#pragma once
+/// \file integrator.hpp
+/// The structure's time integrators behind one interface, chosen by name
+/// ([solver] method = "ida" | "fixed_step").
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "beam.hpp"
+#include "piezoflag/params.hpp"
+#include "piezoflag/results.hpp"
+
+namespace piezoflag {
+
+class StructureIntegrator {
+public:
+  virtual ~StructureIntegrator() = default;
+  /// Start at t0 from a consistent state (see Beam::consistent_state).
+  virtual void initialize(double t0, const std::vector<double>& y0,
+                          const std::vector<double>& yp0) = 0;
+  /// Advance so that state() is the solution at exactly t (>= time()).
+  /// Throws SolverError (with the time) if the integrator gives up.
+  virtual void advance_to(double t) = 0;
+  virtual double time() const = 0;
+  /// DAE vector (Beam layout) at time().
+  virtual const std::vector<double>& state() const = 0;
+  /// Cumulative work on the beam by the held ends and loads, and resistor dissipation.
+  virtual double w_in() const = 0;
+  virtual double w_r() const = 0;
+  virtual SolverStats stats() const = 0;
+  virtual std::string name() const = 0;
+};
+
+/// Names accepted by make_integrator.
+std::vector<std::string> integrator_names();
+/// Factory keyed by SolverParams::method.
+std::unique_ptr<StructureIntegrator> make_integrator(const Beam& beam, const SolverParams& p,
+                                                     double t_stop);
+
+} // namespace piezoflag

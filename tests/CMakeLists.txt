@@ -1,0 +1,36 @@
+# One doctest executable; each ctest entry runs one test suite and carries a
+# label: unit, validation (in CI) or slow (left out of CI: `ctest -L slow`).
+add_executable(piezoflag_tests
+  test_main.cpp
+  test_config.cpp
+  test_analytic.cpp
+  test_time_series.cpp
+  test_output.cpp
+  test_beam.cpp
+  test_validation.cpp)
+target_link_libraries(piezoflag_tests PRIVATE piezoflag_core doctest::doctest)
+target_compile_definitions(piezoflag_tests PRIVATE
+  PIEZOFLAG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
+function(piezoflag_suite suite label)
+  add_test(NAME ${suite} COMMAND piezoflag_tests --test-suite=${suite} --duration=true)
+  set_tests_properties(${suite} PROPERTIES LABELS ${label})
+endfunction()
+
+piezoflag_suite(config unit)
+piezoflag_suite(analytic unit)
+piezoflag_suite(time_series unit)
+piezoflag_suite(output unit)
+piezoflag_suite(beam unit)
+piezoflag_suite(pinned_pinned validation)
+piezoflag_suite(forced_heave validation)
+piezoflag_suite(energy validation)
+piezoflag_suite(convergence validation)
+piezoflag_suite(large_deflection validation)
+piezoflag_suite(hard_cases validation)
+piezoflag_suite(slow slow)
+
+add_test(NAME cli_bad_input
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:piezoflag>
+          ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(cli_bad_input PROPERTIES LABELS unit)
