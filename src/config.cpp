@@ -351,6 +351,7 @@ void read_flag(Section s, FlagParams& flag) {
   s.real("mass_ratio", flag.mass_ratio, above(0));
   s.real("stiffness", flag.stiffness, above(0));
   s.real("froude", flag.froude, at_least(0));
+  s.real("damping", flag.damping, at_least(0));
   s.direction("gravity_direction", flag.gravity_direction);
   s.choice("ends", flag.ends, kEnds);
   s.choice("orientation", flag.orientation, kOrientations);
@@ -521,6 +522,7 @@ std::string resolved_toml(const Params& p) {
   line("mass_ratio", real_text(f.mass_ratio));
   line("stiffness", real_text(f.stiffness));
   line("froude", real_text(f.froude));
+  line("damping", real_text(f.damping));
   line("gravity_direction", fmt::format("[{}, {}]", real_text(f.gravity_direction[0]),
                                         real_text(f.gravity_direction[1])));
   line("ends", string_text(to_string(f.ends)));

@@ -90,6 +90,7 @@ RunOutput simulate(const Params& p, const InitialState* init, const RunSink* sin
     Sample smp = beam.diagnostics(kin, y.data());
     smp.w_in = integ->w_in();
     smp.w_r = integ->w_r();
+    smp.w_damp = integ->w_damp();
     out.samples.push_back(smp);
     if (sink && sink->on_sample) sink->on_sample(smp);
     if (field && sink && sink->on_field) sink->on_field(beam.snapshot(kin, y.data()));

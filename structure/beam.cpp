@@ -4,6 +4,7 @@
 #include <Eigen/SparseLU>
 #include <cmath>
 #include <stdexcept>
+#include <fmt/format.h>
 
 #include "sparse_pattern.hpp"
 
@@ -119,12 +120,17 @@ void Beam::compute_curvature(BeamKinematics& kin) const {
 
 void Beam::compute_forces(BeamKinematics& kin, const double* y) const {
   const BeamLayout& L = layout_;
-  const double K = flag_.stiffness, ak = circuit_.alpha * sqrtK();
+  const double K = flag_.stiffness, ak = circuit_.alpha * sqrtK(), eta = flag_.damping;
   for (auto& f : kin.force) f.setZero();
   for (std::size_t i = 0; i < curv_.size(); ++i) {
     const double v = L.circuit ? y[L.q + i] - ak * kin.lambda[i] : 0.0;
     kin.volt[i] = v;
-    kin.moment[i] = K * kin.lambda[i] - ak * v;
+    double rate = 0.0;
+    if (eta > 0)
+      for (int m = 0; m < 3; ++m)
+        if (curv_[i].stencil[m] >= 0) rate += kin.grad[i][m].dot(kin.V[curv_[i].stencil[m]]);
+    kin.rate[i] = rate;
+    kin.moment[i] = K * kin.lambda[i] - ak * v + eta * rate;
     for (int m = 0; m < 3; ++m) {
       const int p = curv_[i].stencil[m];
       if (p >= 0) kin.force[p] -= curv_[i].weight * kin.moment[i] * kin.grad[i][m];
@@ -151,6 +157,7 @@ void Beam::evaluate(double t, const double* y, BeamKinematics& kin) const {
     kin.grad.assign(curv_.size(), {Vec2::Zero(), Vec2::Zero(), Vec2::Zero()});
     kin.volt.assign(curv_.size(), 0.0);
     kin.moment.assign(curv_.size(), 0.0);
+    kin.rate.assign(curv_.size(), 0.0);
     kin.sigma.assign(n_, 0.0);
   }
   kin.t = t;
@@ -206,8 +213,11 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
   }
 }
 
-void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, int col_sigma,
-                               int col_q, double scale, SparsePattern& Jm) const {
+void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, int col_v,
+                               double v_scale, int col_sigma, int col_q,
+                               SparsePattern& Jm) const {
+  const double scale = 1.0;
+  const double eta = flag_.damping;
   const BeamLayout& L = layout_;
   const double ak = circuit_.alpha * sqrtK();
   const double Kc = flag_.stiffness * (L.circuit ? 1.0 + circuit_.alpha * circuit_.alpha : 1.0);
@@ -234,8 +244,21 @@ void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, i
             double d2 = 0.0;
             if (curved_both)
               d2 = hs * (kCoefA[m1] * kCoefB[m2] * J(a, b) + kCoefB[m1] * kCoefA[m2] * J(b, a));
-            const double dF = -c.weight * (Kc * kin.grad[i][m1][a] * kin.grad[i][m2][b] +
-                                           kin.moment[i] * d2);
+            double dF = -c.weight * (Kc * kin.grad[i][m1][a] * kin.grad[i][m2][b] +
+                                     kin.moment[i] * d2);
+            if (eta > 0) {
+              // d(rate)/dX_q,b = sum_r H(q, r)_(b, c) V_r,c ; d(rate)/dV_q,b = grad_q,b
+              double drate = 0.0;
+              if (curved_both)
+                for (int m3 = 0; m3 < 3; ++m3)
+                  for (int cc = 0; cc < 2; ++cc)
+                    drate += hs * (kCoefA[m2] * kCoefB[m3] * J(b, cc) +
+                                   kCoefB[m2] * kCoefA[m3] * J(cc, b)) *
+                             kin.V[c.stencil[m3]][cc];
+              dF -= c.weight * eta * kin.grad[i][m1][a] * drate;
+              const double dFv = -c.weight * eta * kin.grad[i][m1][a] * kin.grad[i][m2][b];
+              Jm.add(row, col_v + fq, -rs * v_scale * dFv);
+            }
             Jm.add(row, col_x + fq, -rs * dF);
           }
         }
@@ -313,7 +336,7 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
     }
   // V'/m* - F/w
   for (int f = 0; f < L.n_free; ++f) Jm.add(L.v + f, L.v + f, cj * inv_m);
-  push_force_jacobian(kin, L.v, L.x, L.sigma, L.q, 1.0, Jm);
+  push_force_jacobian(kin, L.v, L.x, L.v, 1.0, L.sigma, L.q, Jm);
   // g(X) = 0 (rows of mu) and G(X) V = 0 (rows of sigma)
   push_constraint_jacobian(kin, L.mu, L.x, Jm);
   for (int j = 0; j < n_; ++j) {
@@ -377,6 +400,13 @@ double Beam::resistor_power(const BeamKinematics& kin) const {
   double p = 0.0;
   for (int i = 0; i < layout_.n_curv; ++i) p += curv_[i].weight * kin.volt[i] * kin.volt[i];
   return p / circuit_.beta;
+}
+
+double Beam::damping_power(const BeamKinematics& kin) const {
+  if (flag_.damping <= 0) return 0.0;
+  double p = 0.0;
+  for (int i = 0; i < layout_.n_curv; ++i) p += curv_[i].weight * kin.rate[i] * kin.rate[i];
+  return flag_.damping * p;
 }
 
 double Beam::constraint_error(const BeamKinematics& kin) const {
@@ -603,18 +633,23 @@ void Beam::project_onto_constraints(std::vector<Vec2>& X, std::vector<Vec2>& V) 
       throw std::runtime_error("initial state: the constraint Jacobian is rank deficient");
     return Eigen::VectorXd(G.transpose() * lu.solve(r));
   };
-  for (int it = 0; it < 20; ++it) {
-    Eigen::VectorXd g(n_);
-    double gmax = 0.0;
+  auto stretch = [&](const std::vector<Vec2>& Xc, Eigen::VectorXd& g) {
+    double e = 0.0;
     for (int j = 0; j < n_; ++j) {
-      g[j] = 0.5 * ((X[j + 1] - X[j]).squaredNorm() / ds_ - ds_);
-      gmax = std::max(gmax, std::abs(g[j]) / ds_);
+      g[j] = 0.5 * ((Xc[j + 1] - Xc[j]).squaredNorm() / ds_ - ds_);
+      e = std::max(e, std::abs((Xc[j + 1] - Xc[j]).norm() / ds_ - 1.0));
     }
-    if (gmax < 1e-14) break;
-    if (it == 19)
-      throw std::runtime_error("initial state: cannot make the shape inextensible");
+    return e;
+  };
+  Eigen::VectorXd g(n_);
+  double err = stretch(X, g);
+  for (int it = 0; it < 50 && err > 1e-13; ++it) {
     apply(X, min_norm_step(build_G(X), -g));
+    err = stretch(X, g);
   }
+  if (err > 1e-10) // round-off of |X_{j+1} - X_j| / ds is ~1e-15 N; anything more is a bad shape
+    throw std::runtime_error(
+        fmt::format("initial state: cannot make the shape inextensible (max stretch {:.3g})", err));
   const Eigen::SparseMatrix<double> G = build_G(X);
   Eigen::VectorXd gv(n_);
   for (int j = 0; j < n_; ++j) gv[j] = ((X[j + 1] - X[j]) / ds_).dot(V[j + 1] - V[j]);

@@ -57,7 +57,8 @@ struct BeamKinematics {
   std::vector<double> lambda;    ///< curvature at curvature nodes
   std::vector<std::array<Vec2, 3>> grad; ///< dLambda_i/dX at stencil nodes
   std::vector<double> volt;      ///< v_i = Q_i - alpha sqrt(K*) Lambda_i
-  std::vector<double> moment;    ///< M_i = K* Lambda_i - alpha sqrt(K*) v_i
+  std::vector<double> rate;      ///< dLambda_i/dt = grad Lambda_i . V (used with damping)
+  std::vector<double> moment;    ///< M_i = K* Lambda_i - alpha sqrt(K*) v_i + eta dLambda_i/dt
   std::vector<double> sigma;     ///< tension per segment (copied from y)
   std::vector<Vec2> force;       ///< internal force (bending + tension) on every node, not per length
   std::vector<Vec2> load;        ///< external load per unit length (zero without a load)
@@ -97,6 +98,8 @@ public:
   double input_power(const BeamKinematics& kin) const;
   /// Resistor power, integral of v^2/beta ds.
   double resistor_power(const BeamKinematics& kin) const;
+  /// Internal damping power, sum_i w_i eta (dLambda_i/dt)^2.
+  double damping_power(const BeamKinematics& kin) const;
 
   /// One time-series row (w_in, w_r left to the integrator).
   Sample diagnostics(const BeamKinematics& kin, const double* y) const;
@@ -116,10 +119,11 @@ public:
   std::vector<double> differential_mask() const;
 
   // -- pieces the fixed-step scheme reuses --------------------------------------
-  /// Add -dF/dX / w (per-length force Jacobian, with sign flipped and scale) to J at rows
-  /// row_of(k,a) (the V block layout) and columns of X_free. `scale` multiplies all.
-  void push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, int col_sigma,
-                           int col_q, double scale, SparsePattern& J) const;
+  /// Add -dF/d(X, V, sigma, Q) / w (the per-length force Jacobian, sign flipped) at rows
+  /// row0 + free index. Velocity entries (damping only) go to columns col_v times v_scale,
+  /// so a caller whose V is a function of X (fixed step: V = (X - X_n)/dt) can fold them.
+  void push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, int col_v,
+                           double v_scale, int col_sigma, int col_q, SparsePattern& J) const;
   /// Push dg/dX at rows row0.. (N rows) and X columns col_x.
   void push_constraint_jacobian(const BeamKinematics& kin, int row0, int col_x,
                                 SparsePattern& J) const;

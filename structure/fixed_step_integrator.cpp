@@ -27,6 +27,7 @@ void FixedStepIntegrator::initialize(double t0, const std::vector<double>& y0,
   for (int f = 0; f < L.n_free; ++f)
     x_old_[f] = y0[L.x + f] - dt_ * y0[L.v + f] + 0.5 * dt_ * dt_ * yp0[L.v + f];
   w_in_ = w_r_ = w_in_prev_ = w_r_prev_ = w_in_out_ = w_r_out_ = 0.0;
+  w_d_ = w_d_prev_ = w_d_out_ = 0.0;
   y_work_.assign(L.size, 0.0);
 
   std::vector<double> z(nz_), r(nz_);
@@ -89,7 +90,7 @@ void FixedStepIntegrator::system(const std::vector<double>& z, std::vector<doubl
   ++stats_.jacobian_evals;
   pattern_.begin();
   for (int f = 0; f < L.n_free; ++f) pattern_.add(f, f, inv_m * inv_dt2);
-  beam_.push_force_jacobian(kin_, 0, 0, zs_, zq_, 1.0, pattern_);
+  beam_.push_force_jacobian(kin_, 0, 0, 0, 1.0 / dt_, zs_, zq_, pattern_);
   beam_.push_constraint_jacobian(kin_, zs_, 0, pattern_);
   if (L.circuit) {
     const double dv = inv_beta + w02 * dt_; // d r_Q / d v
@@ -154,8 +155,10 @@ void FixedStepIntegrator::step() {
     for (int i = 0; i < L.n_curv; ++i) y_new[L.phi + i] = y_[L.phi + i] + dt_ * kin_.volt[i];
   w_in_prev_ = w_in_;
   w_r_prev_ = w_r_;
+  w_d_prev_ = w_d_;
   w_in_ += dt_ * beam_.input_power(kin_);
   w_r_ += dt_ * beam_.resistor_power(kin_);
+  w_d_ += dt_ * beam_.damping_power(kin_);
   y_ = std::move(y_new);
   t_ += dt_;
   ++stats_.steps;
@@ -170,6 +173,7 @@ void FixedStepIntegrator::advance_to(double t) {
   for (std::size_t i = 0; i < y_.size(); ++i) y_out_[i] = y_prev_[i] + th * (y_[i] - y_prev_[i]);
   w_in_out_ = w_in_prev_ + th * (w_in_ - w_in_prev_);
   w_r_out_ = w_r_prev_ + th * (w_r_ - w_r_prev_);
+  w_d_out_ = w_d_prev_ + th * (w_d_ - w_d_prev_);
   t_out_ = t;
 }
 

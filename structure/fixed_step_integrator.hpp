@@ -26,6 +26,7 @@ public:
   const std::vector<double>& state() const override { return y_out_; }
   double w_in() const override { return w_in_out_; }
   double w_r() const override { return w_r_out_; }
+  double w_damp() const override { return w_d_out_; }
   SolverStats stats() const override { return stats_; }
   std::string name() const override { return "fixed_step"; }
 
@@ -49,9 +50,9 @@ private:
   std::vector<double> y_, y_prev_;       ///< DAE-layout states at t^n and t^{n-1}
   std::vector<double> x_old_;            ///< X_free at t^{n-1}
   std::vector<double> y_work_;
-  double w_in_ = 0, w_r_ = 0, w_in_prev_ = 0, w_r_prev_ = 0;
+  double w_in_ = 0, w_r_ = 0, w_in_prev_ = 0, w_r_prev_ = 0, w_d_ = 0, w_d_prev_ = 0;
   // Output at the requested time (linear interpolation between the bracketing steps).
-  double t_out_ = 0, w_in_out_ = 0, w_r_out_ = 0;
+  double t_out_ = 0, w_in_out_ = 0, w_r_out_ = 0, w_d_out_ = 0;
   std::vector<double> y_out_;
   SolverStats stats_;
 };

@@ -89,12 +89,12 @@ void IdaIntegrator::initialize(double t0, const std::vector<double>& y0,
   if (p_.max_step > 0) check(IDASetMaxStep(mem_, p_.max_step), "IDASetMaxStep");
   check(IDASetStopTime(mem_, t_stop_), "IDASetStopTime");
 
-  q_ = sun::make_vector(2, ctx_);
+  q_ = sun::make_vector(3, ctx_);
   N_VConst(0.0, q_.get());
   check(IDAQuadInit(mem_, quadrature_tramp, q_.get()), "IDAQuadInit");
   check(IDAQuadSStolerances(mem_, p_.rtol, p_.atol), "IDAQuadSStolerances");
   check(IDASetQuadErrCon(mem_, SUNTRUE), "IDASetQuadErrCon");
-  w_in_ = w_r_ = 0.0;
+  w_in_ = w_r_ = w_d_ = 0.0;
 }
 
 void IdaIntegrator::advance_to(double t) {
@@ -115,6 +115,7 @@ void IdaIntegrator::advance_to(double t) {
   check(IDAGetQuad(mem_, &tret, q_.get()), "IDAGetQuad");
   w_in_ = NV_Ith_S(q_.get(), 0);
   w_r_ = NV_Ith_S(q_.get(), 1);
+  w_d_ = NV_Ith_S(q_.get(), 2);
 }
 
 void IdaIntegrator::rethrow_callback_error() {
@@ -154,6 +155,7 @@ int IdaIntegrator::quadrature_cb(double t, N_Vector y, N_Vector, N_Vector q) {
     beam_.evaluate(t, yy, kin_);
     NV_Ith_S(q, 0) = beam_.input_power(kin_);
     NV_Ith_S(q, 1) = beam_.resistor_power(kin_);
+    NV_Ith_S(q, 2) = beam_.damping_power(kin_);
     return 0;
   } catch (...) {
     callback_error_ = std::current_exception();
@@ -164,6 +166,16 @@ int IdaIntegrator::quadrature_cb(double t, N_Vector y, N_Vector, N_Vector q) {
 void IdaIntegrator::error_cb(int code, const char* function, const char* msg) {
   // Keep IDA's message for the exception instead of printing it to stderr.
   if (code < 0) last_error_ = fmt::format("{}: {}", function, msg);
+}
+
+std::vector<double> IdaIntegrator::weighted_local_errors() const {
+  const long n = beam_.layout().size;
+  sun::Context ctx;
+  sun::Vector e = sun::make_vector(n, ctx), w = sun::make_vector(n, ctx);
+  std::vector<double> out(n, 0.0);
+  if (IDAGetEstLocalErrors(mem_, e.get()) < 0 || IDAGetErrWeights(mem_, w.get()) < 0) return out;
+  for (long i = 0; i < n; ++i) out[i] = NV_Ith_S(e.get(), i) * NV_Ith_S(w.get(), i);
+  return out;
 }
 
 SolverStats IdaIntegrator::stats() const {

@@ -25,8 +25,12 @@ public:
   const std::vector<double>& state() const override { return y_out_; }
   double w_in() const override { return w_in_; }
   double w_r() const override { return w_r_; }
+  double w_damp() const override { return w_d_; }
   SolverStats stats() const override;
   std::string name() const override { return "ida"; }
+  /// Local error estimate times error weight per component of the last step (which
+  /// unknowns limit the step size); for diagnostics.
+  std::vector<double> weighted_local_errors() const;
 
   // C callbacks (public so the trampolines can reach them; not for users).
   int residual_cb(double t, N_Vector y, N_Vector yp, N_Vector r);
@@ -50,7 +54,7 @@ private:
   SparsePattern pattern_;
   BeamKinematics kin_;
   std::vector<double> y_out_;
-  double t_ = 0, w_in_ = 0, w_r_ = 0;
+  double t_ = 0, w_in_ = 0, w_r_ = 0, w_d_ = 0;
   std::string last_error_;
   std::exception_ptr callback_error_;
 };

@@ -28,6 +28,8 @@ public:
   /// Cumulative work on the beam by the held ends and loads, and resistor dissipation.
   virtual double w_in() const = 0;
   virtual double w_r() const = 0;
+  /// Cumulative internal damping dissipation (0 without flag.damping).
+  virtual double w_damp() const = 0;
   virtual SolverStats stats() const = 0;
   virtual std::string name() const = 0;
 };

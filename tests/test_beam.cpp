@@ -91,6 +91,11 @@ TEST_SUITE("beam") {
     Params none = rc;
     none.circuit.alpha = 0.0;
     check_jacobian(none);
+    Params damped = generic_case(Ends::ClampedFree, Orientation::Inverted);
+    damped.flag.damping = 0.3;
+    check_jacobian(damped);
+    damped.flag.ends = Ends::PinnedPinned;
+    check_jacobian(damped);
   }
 
   TEST_CASE("layout: alpha = 0 carries no circuit unknowns, RC no flux") {

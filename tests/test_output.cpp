@@ -130,7 +130,7 @@ TEST_CASE("TimeSeriesCsv writes the header and rows that read back exactly") {
 
   const auto lines = read_lines(file);
   REQUIRE(lines.size() == rows.size() + 1);
-  CHECK(lines[0] == "t,tip_x,tip_y,mid_y,mid_v,power,e_mech,e_elec,w_in,w_r,constraint_err");
+  CHECK(lines[0] == "t,tip_x,tip_y,mid_y,mid_v,power,e_mech,e_elec,w_in,w_r,constraint_err,w_damp");
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const auto fields = split(lines[r + 1], ',');
     REQUIRE(fields.size() == rows[r].size());

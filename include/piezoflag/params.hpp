@@ -45,6 +45,10 @@ struct FlagParams {
   double mass_ratio = 1.0;  ///< m* = rho L / m_s (> 0); beam mass per length is 1/m*
   double stiffness = 1.0;   ///< K* = k_b / (rho U^2 L^3) (> 0)
   double froude = 0.0;      ///< Fr = g L / U^2 (>= 0; 0 = no gravity)
+  /// Kelvin–Voigt internal damping eta (>= 0): M += eta dLambda/dt. 0 = the paper's model.
+  /// Damps bending mode k at rate eta omega_k^2 / (2 K*): a small value removes the
+  /// discrete high modes that a non-smooth release excites (README "Time integration").
+  double damping = 0.0;
   std::array<double, 2> gravity_direction{1.0, 0.0}; ///< unit vector e_g
   Ends ends = Ends::ClampedFree;
   Orientation orientation = Orientation::Inverted;

@@ -19,18 +19,19 @@ struct Sample {
   double w_in = 0;             ///< cumulative work on the beam by the fluid and the moving clamp
   double w_r = 0;              ///< cumulative resistor dissipation
   double constraint_err = 0;   ///< max_j | |X_s|_j - 1 |
+  double w_damp = 0;           ///< cumulative internal (Kelvin–Voigt) dissipation
 };
 
 /// Column names of timeseries.csv, in the order of Sample's fields.
 inline const std::vector<std::string>& sample_columns() {
   static const std::vector<std::string> names{
       "t", "tip_x", "tip_y", "mid_y", "mid_v", "power",
-      "e_mech", "e_elec", "w_in", "w_r", "constraint_err"};
+      "e_mech", "e_elec", "w_in", "w_r", "constraint_err", "w_damp"};
   return names;
 }
 inline std::vector<double> sample_values(const Sample& s) {
   return {s.t, s.tip_x, s.tip_y, s.mid_y, s.mid_v, s.power,
-          s.e_mech, s.e_elec, s.w_in, s.w_r, s.constraint_err};
+          s.e_mech, s.e_elec, s.w_in, s.w_r, s.constraint_err, s.w_damp};
 }
 
 /// One field snapshot of the beam (fields.h5). Node arrays have N+1 entries,

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs piezoflag's Debian 12 dependencies (as root) and builds it in Release into
+# ./build. Safe to re-run: apt skips what is installed, cmake rebuilds what changed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake
+  libsundials-dev libsuitesparse-dev libeigen3-dev libhdf5-dev
+  doctest-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
+  python3-numpy python3-matplotlib python3-h5py
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing: ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q
+  apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"
