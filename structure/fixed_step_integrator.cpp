@@ -166,7 +166,14 @@ void FixedStepIntegrator::step() {
 
 void FixedStepIntegrator::advance_to(double t) {
   const double eps = 1e-9 * dt_;
-  while (t_ < t - eps) step();
+  while (t_ < t - eps) {
+    if (stats_.steps >= p_.max_steps)
+      throw SolverError(fmt::format("the step budget solver.max_steps = {} is exhausted at "
+                                    "t = {:.6g}",
+                                    p_.max_steps, t_),
+                        t_);
+    step();
+  }
   // Report the solution at t by linear interpolation within the last step.
   const double th = (t_ - t < eps) ? 1.0 : 1.0 - (t_ - t) / dt_;
   y_out_.resize(y_.size());

@@ -84,7 +84,6 @@ void IdaIntegrator::initialize(double t0, const std::vector<double>& y0,
   check(IDASetLinearSolver(mem_, ls_.get(), A_.get()), "IDASetLinearSolver");
   check(IDASetJacFn(mem_, jacobian_tramp), "IDASetJacFn");
 
-  check(IDASetMaxNumSteps(mem_, p_.max_steps), "IDASetMaxNumSteps");
   check(IDASetMaxOrd(mem_, p_.max_order), "IDASetMaxOrd");
   if (p_.max_step > 0) check(IDASetMaxStep(mem_, p_.max_step), "IDASetMaxStep");
   check(IDASetStopTime(mem_, t_stop_), "IDASetStopTime");
@@ -99,6 +98,16 @@ void IdaIntegrator::initialize(double t0, const std::vector<double>& y0,
 
 void IdaIntegrator::advance_to(double t) {
   if (t <= t_) return;
+  // solver.max_steps is a budget for the whole run; IDA's own limit is per call.
+  long done = 0;
+  IDAGetNumSteps(mem_, &done);
+  const long remaining = p_.max_steps - done;
+  if (remaining <= 0)
+    throw SolverError(fmt::format("the step budget solver.max_steps = {} is exhausted at "
+                                  "t = {:.6g}",
+                                  p_.max_steps, t_),
+                      t_);
+  check(IDASetMaxNumSteps(mem_, remaining), "IDASetMaxNumSteps");
   realtype tret = t_;
   const int flag = IDASolve(mem_, std::min(t, t_stop_), &tret, y_.get(), yp_.get(), IDA_NORMAL);
   rethrow_callback_error();

@@ -392,3 +392,43 @@ TEST_SUITE("hard_cases") {
     check_hard_case(p); // from rest: the smooth forcing excites no high modes
   }
 }
+
+TEST_SUITE("slow") {
+  TEST_CASE("forced heave at N = 200, rtol 1e-7: amplification within 1%") {
+    // Second-mode frequency error 4.2/N^2 ~ 1e-4 at N = 200: |y_tip| moves by < 0.2% at
+    // these frequencies; the time error at rtol 1e-7 is ~1e-4.
+    for (double w0 : {0.0, 15.0})
+      for (double w : {3.3, 3.8, 15.0, 21.0, 25.0}) {
+        Params p = heave_case(w, w0, 200);
+        p.solver.rtol = 1e-7;
+        p.solver.atol = 1e-11;
+        const InitialState st = harmonic_heave_state(p);
+        const RunOutput out = simulate(p, &st);
+        REQUIRE(out.status == "complete");
+        const double period = 2 * kPi / w, t1 = out.samples.back().t;
+        const double t0 = t1 - std::floor((t1 - 1.0) / period) * period;
+        const double measured = harmonic_amplitude(out, w, t0, t1, &Sample::tip_y) / 1e-3;
+        const double exact = std::abs(analytic::heave_tip_transfer(linear_beam(p), w));
+        INFO("omega " << w << ", omega0 " << w0 << ": measured " << measured << ", exact " << exact);
+        CHECK(measured == doctest::Approx(exact).epsilon(0.01).scale(0));
+      }
+  }
+
+  TEST_CASE("the paper's fixed step dt = 2e-4 on the pinned-pinned case (N = 150, t = 20)") {
+    // First-order numerical damping: the amplitude error after t is about
+    // omega^2 dt t / 2 relative (omega ~ 10): 1e-2 at t = 20. It must be first order: the
+    // run at dt = 4e-4 has twice the error within 15%.
+    std::vector<double> err;
+    for (double dt : {4e-4, 2e-4}) {
+      Params p = pinned_case(150, 20.0, 1e-8);
+      p.solver.method = Method::FixedStep;
+      p.solver.dt = dt;
+      const RunOutput out = simulate(p);
+      REQUIRE(out.status == "complete");
+      err.push_back(pinned_error(out, p, analytic::central_difference_lambda(150)).y);
+    }
+    INFO("errors " << err[0] << " " << err[1]);
+    CHECK(err[1] < 2e-2);
+    CHECK(err[0] / err[1] == doctest::Approx(2.0).epsilon(0.15));
+  }
+}

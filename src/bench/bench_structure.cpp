@@ -43,7 +43,9 @@ Point measure(const Params& p, const std::string& method, double setting) {
   const analytic::PinnedMode semi(lb, a, analytic::central_difference_lambda(p.flag.n_segments));
   const analytic::PinnedMode cont(lb, a, M_PI * M_PI);
   const RunOutput out = simulate(p);
-  Point pt{method, setting};
+  Point pt;
+  pt.method = method;
+  pt.setting = setting;
   for (const Sample& s : out.samples) {
     pt.err_semi = std::max(pt.err_semi, std::abs(s.mid_y - semi.y_amp(s.t)) / a);
     pt.err_cont = std::max(pt.err_cont, std::abs(s.mid_y - cont.y_amp(s.t)) / a);

@@ -11,8 +11,8 @@ namespace piezoflag {
 struct StructureBenchOptions {
   std::filesystem::path out = "bench_structure";
   int n_segments = 150;
-  std::vector<double> rtols{1e-4, 1e-5, 1e-6, 1e-7, 1e-8};
-  std::vector<double> dts{4e-3, 2e-3, 1e-3, 5e-4};
+  std::vector<double> rtols{1e-5, 1e-6, 1e-7, 1e-8, 1e-9};
+  std::vector<double> dts{4e-3, 2e-3, 1e-3, 5e-4, 2e-4};
   double t_end = 20.0;
   bool plot = true;
 };

@@ -53,7 +53,7 @@ if "$exe" run "$base" --out "$out" -q --set run.t_end=0.5 >/dev/null 2>"$work/st
    grep -q '"status": "complete"' "$out/summary.json" &&
    head -1 "$out/timeseries.csv" | grep -q '^t,tip_x,tip_y,mid_y,mid_v,power,e_mech,e_elec,w_in,w_r,constraint_err' &&
    "$exe" run "$out/config.toml" --out "$work/again" -q >/dev/null 2>&1 &&
-   cmp -s "$out/config.toml" "$work/again/config.toml"; then
+   diff <(grep -v '^out = ' "$out/config.toml") <(grep -v '^out = ' "$work/again/config.toml") >/dev/null; then
   echo "ok   complete run directory and config.toml round trip"
 else
   echo "FAIL complete run"; cat "$work/stderr"; fails=$((fails + 1))
