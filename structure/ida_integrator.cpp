@@ -114,6 +114,11 @@ void IdaIntegrator::advance_to(double t) {
   if (flag < 0) {
     IDAGetCurrentTime(mem_, &tret);
     t_ = tret;
+    if (flag == IDA_TOO_MUCH_WORK)
+      throw SolverError(fmt::format("the step budget solver.max_steps = {} is exhausted at "
+                                    "t = {:.6g}",
+                                    p_.max_steps, t_),
+                        t_);
     check(flag, "IDASolve");
   }
   t_ = tret;

@@ -127,6 +127,20 @@ int bench_structure(const StructureBenchOptions& opt) {
     if (std::system(cmd.c_str()) != 0)
       fmt::print(stderr, "note: the plot was not made (needs /usr/bin/python3 with matplotlib)\n");
   }
+  // A ratio with no extrapolation: the most accurate fixed-step run against the cheapest
+  // IDA run that is at least as accurate.
+  const auto best_fixed = std::min_element(fixed.begin(), fixed.end(), [](auto& a, auto& b) {
+    return a.err_semi < b.err_semi;
+  });
+  double cheapest = -1;
+  for (const Point& p : ida)
+    if (p.status == "complete" && p.err_semi <= best_fixed->err_semi && (cheapest < 0 || p.cpu < cheapest))
+      cheapest = p.cpu;
+  if (cheapest > 0)
+    fmt::print("measured lower bound (no extrapolation): fixed_step dt = {:g} (err {:.3g}) takes "
+               "{:.3g} s, IDA is as accurate in {:.3g} s: ratio >= {:.3g}\n",
+               best_fixed->setting, best_fixed->err_semi, best_fixed->cpu, cheapest,
+               best_fixed->cpu / cheapest);
   fmt::print("speedup_at_equal_error {:.4g}\n", c_fixed / c_ida);
   return 0;
 }
