@@ -151,7 +151,9 @@ nlohmann::json summarize(const Params& p, const RunOutput& out) {
     j["tip_amplitude_p2p"] = st.p2p;
     j["tip_mean_y"] = st.mean;
     j["Cp"] = tb > ta ? analysis::window_average_rate(t, wr, ta, tb) : 0.0;
-    j["response_mode"] = analysis::classify_response(st, tip.back());
+    // The mode map is for flow-induced motion; a heaving clamp's response is just forced.
+    j["response_mode"] = p.flag.heave.active() ? std::string("forced")
+                                               : analysis::classify_response(st, tip.back());
   }
   j["max_constraint_err"] = cmax;
   const SolverStats& s = out.stats;

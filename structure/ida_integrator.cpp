@@ -38,7 +38,7 @@ bool all_finite(const double* v, long n) {
 IdaIntegrator::IdaIntegrator(const Beam& beam, const SolverParams& p, double t_stop)
     : beam_(beam), p_(p), t_stop_(t_stop), pattern_(beam.layout().size) {}
 
-IdaIntegrator::~IdaIntegrator() { IDAFree(&mem_); }
+void IdaIntegrator::MemDeleter::operator()(void* m) const { IDAFree(&m); }
 
 void IdaIntegrator::check(int flag, const char* call) const {
   if (flag >= 0) return;
@@ -59,40 +59,40 @@ void IdaIntegrator::initialize(double t0, const std::vector<double>& y0,
   std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(y_.get()));
   std::copy(yp0.begin(), yp0.end(), N_VGetArrayPointer(yp_.get()));
 
-  mem_ = sun::not_null(IDACreate(ctx_), "IDACreate");
-  check(IDASetErrHandlerFn(mem_, error_tramp, this), "IDASetErrHandlerFn");
-  check(IDAInit(mem_, residual_tramp, t0, y_.get(), yp_.get()), "IDAInit");
-  check(IDASetUserData(mem_, this), "IDASetUserData");
+  mem_.reset(sun::not_null(IDACreate(ctx_), "IDACreate"));
+  check(IDASetErrHandlerFn(mem_.get(), error_tramp, this), "IDASetErrHandlerFn");
+  check(IDAInit(mem_.get(), residual_tramp, t0, y_.get(), yp_.get()), "IDAInit");
+  check(IDASetUserData(mem_.get(), this), "IDASetUserData");
 
   // Algebraic variables (tension, GGL multiplier) stay out of the error test: the index-2
   // system's algebraic components converge one order lower and would force tiny steps.
   id_ = sun::make_vector(n, ctx_);
   const std::vector<double> mask = beam_.differential_mask();
   std::copy(mask.begin(), mask.end(), N_VGetArrayPointer(id_.get()));
-  check(IDASetId(mem_, id_.get()), "IDASetId");
-  check(IDASetSuppressAlg(mem_, SUNTRUE), "IDASetSuppressAlg");
+  check(IDASetId(mem_.get(), id_.get()), "IDASetId");
+  check(IDASetSuppressAlg(mem_.get(), SUNTRUE), "IDASetSuppressAlg");
   // The algebraic variables enter the Newton convergence test only: an index-2 multiplier
   // converges like 1/h, so a tight absolute tolerance on it stalls the corrector at small h.
   atol_ = sun::make_vector(n, ctx_);
   double* at = N_VGetArrayPointer(atol_.get());
-  for (long i = 0; i < n; ++i) at[i] = mask[i] > 0 ? p_.atol : algebraic_atol();
-  check(IDASVtolerances(mem_, p_.rtol, atol_.get()), "IDASVtolerances");
+  for (long i = 0; i < n; ++i) at[i] = mask[i] > 0 ? p_.atol : kAlgebraicAtol;
+  check(IDASVtolerances(mem_.get(), p_.rtol, atol_.get()), "IDASVtolerances");
 
   beam_.jacobian(t0, 1.0, y0.data(), pattern_, kin_); // records the sparsity pattern
   A_ = sun::make_csc(pattern_, ctx_);
   ls_ = sun::LinearSolver(sun::not_null(SUNLinSol_KLU(y_.get(), A_.get(), ctx_), "SUNLinSol_KLU"));
-  check(IDASetLinearSolver(mem_, ls_.get(), A_.get()), "IDASetLinearSolver");
-  check(IDASetJacFn(mem_, jacobian_tramp), "IDASetJacFn");
+  check(IDASetLinearSolver(mem_.get(), ls_.get(), A_.get()), "IDASetLinearSolver");
+  check(IDASetJacFn(mem_.get(), jacobian_tramp), "IDASetJacFn");
 
-  check(IDASetMaxOrd(mem_, p_.max_order), "IDASetMaxOrd");
-  if (p_.max_step > 0) check(IDASetMaxStep(mem_, p_.max_step), "IDASetMaxStep");
-  check(IDASetStopTime(mem_, t_stop_), "IDASetStopTime");
+  check(IDASetMaxOrd(mem_.get(), p_.max_order), "IDASetMaxOrd");
+  if (p_.max_step > 0) check(IDASetMaxStep(mem_.get(), p_.max_step), "IDASetMaxStep");
+  check(IDASetStopTime(mem_.get(), t_stop_), "IDASetStopTime");
 
   q_ = sun::make_vector(3, ctx_);
   N_VConst(0.0, q_.get());
-  check(IDAQuadInit(mem_, quadrature_tramp, q_.get()), "IDAQuadInit");
-  check(IDAQuadSStolerances(mem_, p_.rtol, p_.atol), "IDAQuadSStolerances");
-  check(IDASetQuadErrCon(mem_, SUNTRUE), "IDASetQuadErrCon");
+  check(IDAQuadInit(mem_.get(), quadrature_tramp, q_.get()), "IDAQuadInit");
+  check(IDAQuadSStolerances(mem_.get(), p_.rtol, p_.atol), "IDAQuadSStolerances");
+  check(IDASetQuadErrCon(mem_.get(), SUNTRUE), "IDASetQuadErrCon");
   w_in_ = w_r_ = w_d_ = 0.0;
 }
 
@@ -100,19 +100,19 @@ void IdaIntegrator::advance_to(double t) {
   if (t <= t_) return;
   // solver.max_steps is a budget for the whole run; IDA's own limit is per call.
   long done = 0;
-  IDAGetNumSteps(mem_, &done);
+  IDAGetNumSteps(mem_.get(), &done);
   const long remaining = p_.max_steps - done;
   if (remaining <= 0)
     throw SolverError(fmt::format("the step budget solver.max_steps = {} is exhausted at "
                                   "t = {:.6g}",
                                   p_.max_steps, t_),
                       t_);
-  check(IDASetMaxNumSteps(mem_, remaining), "IDASetMaxNumSteps");
+  check(IDASetMaxNumSteps(mem_.get(), remaining), "IDASetMaxNumSteps");
   realtype tret = t_;
-  const int flag = IDASolve(mem_, std::min(t, t_stop_), &tret, y_.get(), yp_.get(), IDA_NORMAL);
+  const int flag = IDASolve(mem_.get(), std::min(t, t_stop_), &tret, y_.get(), yp_.get(), IDA_NORMAL);
   rethrow_callback_error();
   if (flag < 0) {
-    IDAGetCurrentTime(mem_, &tret);
+    IDAGetCurrentTime(mem_.get(), &tret);
     t_ = tret;
     if (flag == IDA_TOO_MUCH_WORK)
       throw SolverError(fmt::format("the step budget solver.max_steps = {} is exhausted at "
@@ -126,7 +126,7 @@ void IdaIntegrator::advance_to(double t) {
   y_out_.assign(y, y + beam_.layout().size);
   if (!all_finite(y, beam_.layout().size))
     throw SolverError(fmt::format("the solution is not finite at t = {:.6g}", t_), t_);
-  check(IDAGetQuad(mem_, &tret, q_.get()), "IDAGetQuad");
+  check(IDAGetQuad(mem_.get(), &tret, q_.get()), "IDAGetQuad");
   w_in_ = NV_Ith_S(q_.get(), 0);
   w_r_ = NV_Ith_S(q_.get(), 1);
   w_d_ = NV_Ith_S(q_.get(), 2);
@@ -187,7 +187,7 @@ std::vector<double> IdaIntegrator::weighted_local_errors() const {
   sun::Context ctx;
   sun::Vector e = sun::make_vector(n, ctx), w = sun::make_vector(n, ctx);
   std::vector<double> out(n, 0.0);
-  if (IDAGetEstLocalErrors(mem_, e.get()) < 0 || IDAGetErrWeights(mem_, w.get()) < 0) return out;
+  if (IDAGetEstLocalErrors(mem_.get(), e.get()) < 0 || IDAGetErrWeights(mem_.get(), w.get()) < 0) return out;
   for (long i = 0; i < n; ++i) out[i] = NV_Ith_S(e.get(), i) * NV_Ith_S(w.get(), i);
   return out;
 }
@@ -196,17 +196,17 @@ SolverStats IdaIntegrator::stats() const {
   SolverStats s;
   if (!mem_) return s;
   long v = 0;
-  IDAGetNumSteps(mem_, &v);
+  IDAGetNumSteps(mem_.get(), &v);
   s.steps = v;
-  IDAGetNumResEvals(mem_, &v);
+  IDAGetNumResEvals(mem_.get(), &v);
   s.residual_evals = v;
-  IDAGetNumJacEvals(mem_, &v);
+  IDAGetNumJacEvals(mem_.get(), &v);
   s.jacobian_evals = v;
-  IDAGetNumNonlinSolvIters(mem_, &v);
+  IDAGetNumNonlinSolvIters(mem_.get(), &v);
   s.nonlinear_iters = v;
-  IDAGetNumNonlinSolvConvFails(mem_, &v);
+  IDAGetNumNonlinSolvConvFails(mem_.get(), &v);
   s.nonlinear_conv_fails = v;
-  IDAGetNumErrTestFails(mem_, &v);
+  IDAGetNumErrTestFails(mem_.get(), &v);
   s.error_test_fails = v;
   return s;
 }

@@ -4,8 +4,8 @@
 /// analytic CSC Jacobian). IDAS rather than IDA only for its quadratures: the cumulative
 /// works w_in and w_r are integrated on the same steps and error-controlled with the state.
 
-#include <cstdlib>
 #include <exception>
+#include <memory>
 #include <string>
 
 #include "integrator.hpp"
@@ -16,7 +16,6 @@ namespace piezoflag {
 class IdaIntegrator final : public StructureIntegrator {
 public:
   IdaIntegrator(const Beam& beam, const SolverParams& p, double t_stop);
-  ~IdaIntegrator() override;
 
   void initialize(double t0, const std::vector<double>& y0,
                   const std::vector<double>& yp0) override;
@@ -40,7 +39,9 @@ public:
 
 private:
   void check(int flag, const char* call) const;
-  double algebraic_atol() const { return std::getenv("PF_ALG_ATOL") ? std::atof(std::getenv("PF_ALG_ATOL")) : 1.0; }
+  /// Absolute Newton tolerance of sigma and mu (they are out of the error test): 1e-10 made
+  /// the corrector fail at t = 0 (h -> 1e-14) on the pinned–pinned case; 1e-3..1e3 behave alike.
+  static constexpr double kAlgebraicAtol = 1.0;
   void rethrow_callback_error();
 
   const Beam& beam_;
@@ -50,7 +51,10 @@ private:
   sun::Vector y_, yp_, q_, id_, atol_;
   sun::Matrix A_;
   sun::LinearSolver ls_;
-  void* mem_ = nullptr;
+  struct MemDeleter {
+    void operator()(void* m) const;
+  };
+  std::unique_ptr<void, MemDeleter> mem_; // IDAS memory, freed before the context
   SparsePattern pattern_;
   BeamKinematics kin_;
   std::vector<double> y_out_;

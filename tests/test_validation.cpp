@@ -64,6 +64,25 @@ Params heave_case(double omega, double omega0, int n = 100) {
   return p;
 }
 
+/// |y_tip|/A measured from a run started in the exact harmonic state (see "forced_heave"),
+/// and the exact value; the run must complete.
+struct Amplification {
+  double measured = 0, exact = 0, constraint = 0;
+};
+Amplification heave_amplification(const Params& p) {
+  const InitialState st = harmonic_heave_state(p);
+  const RunOutput out = simulate(p, &st);
+  REQUIRE(out.status == "complete");
+  const double w = p.flag.heave.omega, period = 2 * kPi / w;
+  const double t1 = out.samples.back().t;
+  const double t0 = t1 - std::floor((t1 - 1.0) / period) * period; // whole periods
+  Amplification a;
+  a.measured = harmonic_amplitude(out, w, t0, t1, &Sample::tip_y) / p.flag.heave.amplitude;
+  a.exact = std::abs(analytic::heave_tip_transfer(linear_beam(p), w));
+  a.constraint = max_constraint_error(out);
+  return a;
+}
+
 double observed_order(double e_coarse, double e_fine, double ratio) {
   return std::log(e_coarse / e_fine) / std::log(ratio);
 }
@@ -135,18 +154,11 @@ TEST_SUITE("forced_heave") {
   // first mode's error is 5x smaller; rtol 1e-5 adds ~0.1%.
   void check_amplification(double omega, double omega0) {
     const Params p = heave_case(omega, omega0);
-    const InitialState st = harmonic_heave_state(p);
-    const RunOutput out = simulate(p, &st);
-    REQUIRE(out.status == "complete");
-    const double period = 2 * kPi / omega;
-    const double t1 = out.samples.back().t;
-    const double t0 = t1 - std::floor((t1 - 1.0) / period) * period;
-    const double measured = harmonic_amplitude(out, omega, t0, t1, &Sample::tip_y) / 1e-3;
-    const double exact = std::abs(analytic::heave_tip_transfer(linear_beam(p), omega));
-    INFO("omega " << omega << ", omega0 " << omega0 << ": measured " << measured << ", exact "
-                  << exact);
-    CHECK(measured == doctest::Approx(exact).epsilon(0.02).scale(0));
-    CHECK(max_constraint_error(out) < p.solver.rtol); // the Newton tolerance
+    const Amplification a = heave_amplification(p);
+    INFO("omega " << omega << ", omega0 " << omega0 << ": measured " << a.measured << ", exact "
+                  << a.exact);
+    CHECK(a.measured == doctest::Approx(a.exact).epsilon(0.02).scale(0));
+    CHECK(a.constraint < p.solver.rtol); // the Newton tolerance
   }
 
   TEST_CASE("RC circuit (omega0 = 0): amplification across both first resonances") {
@@ -164,14 +176,8 @@ TEST_SUITE("forced_heave") {
   TEST_CASE("inverted orientation gives the mirror-image response") {
     Params p = heave_case(10.0, 0.0);
     p.flag.orientation = Orientation::Inverted;
-    const InitialState st = harmonic_heave_state(p);
-    const RunOutput out = simulate(p, &st);
-    REQUIRE(out.status == "complete");
-    const double period = 2 * kPi / 10.0, t1 = out.samples.back().t;
-    const double t0 = t1 - std::floor((t1 - 1.0) / period) * period;
-    const double measured = harmonic_amplitude(out, 10.0, t0, t1, &Sample::tip_y) / 1e-3;
-    const double exact = std::abs(analytic::heave_tip_transfer(linear_beam(p), 10.0));
-    CHECK(measured == doctest::Approx(exact).epsilon(0.02).scale(0));
+    const Amplification a = heave_amplification(p);
+    CHECK(a.measured == doctest::Approx(a.exact).epsilon(0.02).scale(0));
   }
 }
 
@@ -402,15 +408,10 @@ TEST_SUITE("slow") {
         Params p = heave_case(w, w0, 200);
         p.solver.rtol = 1e-7;
         p.solver.atol = 1e-11;
-        const InitialState st = harmonic_heave_state(p);
-        const RunOutput out = simulate(p, &st);
-        REQUIRE(out.status == "complete");
-        const double period = 2 * kPi / w, t1 = out.samples.back().t;
-        const double t0 = t1 - std::floor((t1 - 1.0) / period) * period;
-        const double measured = harmonic_amplitude(out, w, t0, t1, &Sample::tip_y) / 1e-3;
-        const double exact = std::abs(analytic::heave_tip_transfer(linear_beam(p), w));
-        INFO("omega " << w << ", omega0 " << w0 << ": measured " << measured << ", exact " << exact);
-        CHECK(measured == doctest::Approx(exact).epsilon(0.01).scale(0));
+        const Amplification a = heave_amplification(p);
+        INFO("omega " << w << ", omega0 " << w0 << ": measured " << a.measured << ", exact "
+                      << a.exact);
+        CHECK(a.measured == doctest::Approx(a.exact).epsilon(0.01).scale(0));
       }
   }
 
