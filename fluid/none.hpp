@@ -8,9 +8,8 @@ class NoFluid final : public FluidModel {
 public:
   std::string name() const override { return "none"; }
   bool exerts_load() const override { return false; }
-  void body_load(double, std::span<const double>, std::span<const double>,
-                 std::span<const double>, std::span<const double>, std::span<double> fx,
-                 std::span<double> fy) override;
+  void body_load(double, std::span<const double>, std::span<const double>, std::span<const double>,
+                 std::span<const double>, std::span<double> fx, std::span<double> fy) override;
 };
 
 } // namespace piezoflag

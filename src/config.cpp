@@ -58,7 +58,8 @@ const char* name_of(const std::array<Named<E>, N>& table, E value) {
 template <class E, std::size_t N>
 std::vector<std::string> names_of(const std::array<Named<E>, N>& table) {
   std::vector<std::string> names;
-  for (const auto& entry : table) names.emplace_back(entry.name);
+  for (const auto& entry : table)
+    names.emplace_back(entry.name);
   return names;
 }
 
@@ -115,7 +116,8 @@ std::string value_text(const toml::node& node) {
   if (auto v = node.as_string()) return string_text(v->get());
   if (auto a = node.as_array()) {
     std::vector<std::string> items;
-    for (const auto& item : *a) items.push_back(value_text(item));
+    for (const auto& item : *a)
+      items.push_back(value_text(item));
     return fmt::format("[{}]", fmt::join(items, ", "));
   }
   if (node.is_table()) return "{ ... }";
@@ -132,7 +134,8 @@ std::string type_text(const toml::node& node) {
 
 std::string quoted_list(const std::vector<std::string>& names) {
   std::vector<std::string> quoted;
-  for (const auto& n : names) quoted.push_back(string_text(n));
+  for (const auto& n : names)
+    quoted.push_back(string_text(n));
   return fmt::format("{}", fmt::join(quoted, ", "));
 }
 
@@ -198,15 +201,14 @@ public:
 
   [[noreturn]] void wrong_type(std::string_view key, const toml::node& n,
                                std::string_view expected) const {
-    fail(fmt::format("{} = {} has the wrong type: expected {} (got {})", full(key),
-                     value_text(n), expected, type_text(n)),
+    fail(fmt::format("{} = {} has the wrong type: expected {} (got {})", full(key), value_text(n),
+                     expected, type_text(n)),
          n.source());
   }
 
   [[noreturn]] void out_of_range(std::string_view key, const toml::node& n,
                                  const std::string& value, const std::string& allowed) const {
-    fail(fmt::format("{} = {} is out of range: allowed {}", full(key), value, allowed),
-         n.source());
+    fail(fmt::format("{} = {} is out of range: allowed {}", full(key), value, allowed), n.source());
   }
 
   /// A float; integers are taken as floats, non-finite values are rejected.
@@ -214,9 +216,12 @@ public:
     const toml::node* n = find(key);
     if (!n) return;
     double x = 0.0;
-    if (auto i = n->as_integer()) x = static_cast<double>(i->get());
-    else if (auto f = n->as_floating_point()) x = f->get();
-    else wrong_type(key, *n, "a number (float or integer)");
+    if (auto i = n->as_integer())
+      x = static_cast<double>(i->get());
+    else if (auto f = n->as_floating_point())
+      x = f->get();
+    else
+      wrong_type(key, *n, "a number (float or integer)");
     if (!std::isfinite(x))
       fail(fmt::format("{} = {} is not a finite number: allowed {}", full(key), value_text(*n),
                        range.text(key)),
@@ -262,8 +267,8 @@ public:
     if (!s) wrong_type(key, *n, fmt::format("a string, one of {}", quoted_list(allowed)));
     for (const auto& name : allowed)
       if (s->get() == name) return name;
-    fail(fmt::format("{} = {} is not allowed: expected one of {}", full(key),
-                     string_text(s->get()), quoted_list(allowed)),
+    fail(fmt::format("{} = {} is not allowed: expected one of {}", full(key), string_text(s->get()),
+                     quoted_list(allowed)),
          n->source());
   }
 
@@ -313,10 +318,9 @@ public:
       const std::string what = path_.empty() && node.is_table()
                                    ? fmt::format("unknown section [{}]", k)
                                    : fmt::format("unknown key '{}'", full(k));
-      throw InputError(fmt::format("{}{}; allowed {}: {}", what,
-                                   where.empty() ? "" : " (" + where + ")",
-                                   path_.empty() ? "sections" : "keys in [" + path_ + "]",
-                                   allowed));
+      throw InputError(
+          fmt::format("{}{}; allowed {}: {}", what, where.empty() ? "" : " (" + where + ")",
+                      path_.empty() ? "sections" : "keys in [" + path_ + "]", allowed));
     }
   }
 
@@ -411,8 +415,10 @@ void merge(toml::table& into, toml::table&& from) {
   for (auto&& [key, node] : from) {
     toml::table* sub = node.as_table();
     toml::table* target = into.get_as<toml::table>(key.str());
-    if (sub && target) merge(*target, std::move(*sub));
-    else into.insert_or_assign(key, std::move(node));
+    if (sub && target)
+      merge(*target, std::move(*sub));
+    else
+      into.insert_or_assign(key, std::move(node));
   }
 }
 
@@ -441,10 +447,10 @@ toml::table parse_override(const std::string& text) {
   const std::string key(trim(std::string_view(text).substr(0, eq)));
   const std::string value(trim(std::string_view(text).substr(eq + 1)));
   if (!is_bare_key_path(key))
-    throw InputError(fmt::format(
-        "malformed --set '{}': expected section.key=value with a dotted key such as "
-        "flag.stiffness",
-        text));
+    throw InputError(
+        fmt::format("malformed --set '{}': expected section.key=value with a dotted key such as "
+                    "flag.stiffness",
+                    text));
   const std::string source = std::string(kOverridePrefix) + text;
   toml::table doc;
   try {
@@ -488,7 +494,8 @@ Params parse_case(std::string_view toml_text, const std::string& source_name,
   } catch (const toml::parse_error& e) {
     fail(fmt::format("TOML syntax error: {}", e.description()), e.source());
   }
-  for (const std::string& text : overrides) merge(doc, parse_override(text));
+  for (const std::string& text : overrides)
+    merge(doc, parse_override(text));
   return read_case(doc);
 }
 
@@ -496,7 +503,8 @@ Params load_case(const std::string& path, const std::vector<std::string>& overri
   if (std::filesystem::is_directory(path))
     throw InputError(fmt::format("cannot open case file '{}': it is a directory", path));
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("cannot open case file '{}': {}", path, std::strerror(errno)));
+  if (!in)
+    throw InputError(fmt::format("cannot open case file '{}': {}", path, std::strerror(errno)));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw InputError(fmt::format("cannot read case file '{}'", path));

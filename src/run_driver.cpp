@@ -44,8 +44,9 @@ public:
     last_ = now;
     const double el = std::chrono::duration<double>(now - start_).count();
     const double frac = t / t_end_;
-    fmt::print(stderr, "  t = {:.4g} / {:.4g} ({:.0f}%), {} steps, {:.1f} s elapsed, ~{:.0f} s left\n",
-               t, t_end_, 100 * frac, steps, el, frac > 0 ? el * (1 - frac) / frac : 0.0);
+    fmt::print(stderr,
+               "  t = {:.4g} / {:.4g} ({:.0f}%), {} steps, {:.1f} s elapsed, ~{:.0f} s left\n", t,
+               t_end_, 100 * frac, steps, el, frac > 0 ? el * (1 - frac) / frac : 0.0);
   }
 
 private:
@@ -59,8 +60,7 @@ double grid_time(long k, double dt, double t_end) { return std::min(t_end, k * d
 
 } // namespace
 
-RunOutput simulate(const Params& p, const InitialState* init, const RunSink* sink,
-                   bool progress) {
+RunOutput simulate(const Params& p, const InitialState* init, const RunSink* sink, bool progress) {
   auto fluid = make_fluid_model(p.fluid);
   if (fluid->exerts_load())
     throw InputError(fmt::format("fluid.model = \"{}\" needs the coupling driver, which this "
@@ -109,8 +109,8 @@ RunOutput simulate(const Params& p, const InitialState* init, const RunSink* sin
       const double t_next = std::min(ts, tf);
       integ->advance_to(t_next);
       const bool is_sample = std::abs(t_next - ts) <= 1e-12 * t_end;
-      const bool is_field = std::abs(t_next - tf) <= 1e-12 * t_end &&
-                            (fields_on || t_next >= t_end);
+      const bool is_field =
+          std::abs(t_next - tf) <= 1e-12 * t_end && (fields_on || t_next >= t_end);
       if (is_sample || is_field || t_next >= t_end) emit(is_field || t_next >= t_end);
       if (is_sample) ++ks;
       if (fields_on && std::abs(t_next - tf) <= 1e-12 * t_end) ++kf;
@@ -152,20 +152,17 @@ nlohmann::json summarize(const Params& p, const RunOutput& out) {
     j["tip_mean_y"] = st.mean;
     j["Cp"] = tb > ta ? analysis::window_average_rate(t, wr, ta, tb) : 0.0;
     // The mode map is for flow-induced motion; a heaving clamp's response is just forced.
-    j["response_mode"] = p.flag.heave.active() ? std::string("forced")
-                                               : analysis::classify_response(st, tip.back());
+    j["response_mode"] =
+        p.flag.heave.active() ? std::string("forced") : analysis::classify_response(st, tip.back());
   }
   j["max_constraint_err"] = cmax;
   const SolverStats& s = out.stats;
-  j["solver"] = {{"method", to_string(p.solver.method)},
-                 {"steps", s.steps},
-                 {"residual_evals", s.residual_evals},
-                 {"jacobian_evals", s.jacobian_evals},
-                 {"nonlinear_iters", s.nonlinear_iters},
-                 {"nonlinear_conv_fails", s.nonlinear_conv_fails},
-                 {"error_test_fails", s.error_test_fails},
-                 {"cpu_seconds", s.cpu_seconds},
-                 {"wall_seconds", s.wall_seconds}};
+  j["solver"] = {
+      {"method", to_string(p.solver.method)},   {"steps", s.steps},
+      {"residual_evals", s.residual_evals},     {"jacobian_evals", s.jacobian_evals},
+      {"nonlinear_iters", s.nonlinear_iters},   {"nonlinear_conv_fails", s.nonlinear_conv_fails},
+      {"error_test_fails", s.error_test_fails}, {"cpu_seconds", s.cpu_seconds},
+      {"wall_seconds", s.wall_seconds}};
   j["wall_time"] = s.wall_seconds;
   return j;
 }
@@ -175,7 +172,9 @@ int run_case(const Params& p, const std::filesystem::path& dir, bool progress) {
   make_fluid_model(p.fluid); // reject a bad model before anything is written
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw InputError(fmt::format("cannot create run directory '{}': {}", dir.string(), ec.message()));
+  if (ec)
+    throw InputError(
+        fmt::format("cannot create run directory '{}': {}", dir.string(), ec.message()));
   // Until the run ends the directory says so: a killed run never looks complete.
   output::write_json_atomically(dir / "summary.json",
                                 {{"status", "partial"}, {"reason", "run in progress"}});
@@ -186,8 +185,10 @@ int run_case(const Params& p, const std::filesystem::path& dir, bool progress) {
   output::TimeSeriesCsv csv(dir / "timeseries.csv", sample_columns());
   const int N = p.flag.n_segments;
   std::vector<double> s_nodes(N + 1), s_mid(N);
-  for (int k = 0; k <= N; ++k) s_nodes[k] = double(k) / N;
-  for (int k = 0; k < N; ++k) s_mid[k] = (k + 0.5) / N;
+  for (int k = 0; k <= N; ++k)
+    s_nodes[k] = double(k) / N;
+  for (int k = 0; k < N; ++k)
+    s_mid[k] = (k + 0.5) / N;
   output::FieldsH5 fields(dir / "fields.h5", s_nodes, s_mid);
   RunSink sink;
   sink.on_sample = [&](const Sample& s) { csv.append(sample_values(s)); };
@@ -199,8 +200,10 @@ int run_case(const Params& p, const std::filesystem::path& dir, bool progress) {
   const RunOutput out = simulate(p, nullptr, &sink, progress);
   csv.flush();
   nlohmann::json summary = summarize(p, out);
-  if (out.status == "complete") fields.mark_complete();
-  else fields.set_attribute("reason", out.reason);
+  if (out.status == "complete")
+    fields.mark_complete();
+  else
+    fields.set_attribute("reason", out.reason);
   output::write_json_atomically(dir / "summary.json", summary);
   return out.status == "complete" ? 0 : 3;
 }

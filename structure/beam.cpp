@@ -3,8 +3,8 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
 #include <cmath>
-#include <stdexcept>
 #include <fmt/format.h>
+#include <stdexcept>
 
 #include "sparse_pattern.hpp"
 
@@ -121,7 +121,8 @@ void Beam::compute_curvature(BeamKinematics& kin) const {
 void Beam::compute_forces(BeamKinematics& kin, const double* y) const {
   const BeamLayout& L = layout_;
   const double K = flag_.stiffness, ak = circuit_.alpha * sqrtK(), eta = flag_.damping;
-  for (auto& f : kin.force) f.setZero();
+  for (auto& f : kin.force)
+    f.setZero();
   for (std::size_t i = 0; i < curv_.size(); ++i) {
     const double v = L.circuit ? y[L.q + i] - ak * kin.lambda[i] : 0.0;
     kin.volt[i] = v;
@@ -173,7 +174,8 @@ void Beam::evaluate(double t, const double* y, BeamKinematics& kin) const {
         held_motion(k, a, t, kin.X[k][a], kin.V[k][a], acc);
       }
     }
-  for (int j = 0; j < n_; ++j) kin.tangent[j] = (kin.X[j + 1] - kin.X[j]) / ds_;
+  for (int j = 0; j < n_; ++j)
+    kin.tangent[j] = (kin.X[j + 1] - kin.X[j]) / ds_;
   compute_curvature(kin);
   compute_forces(kin, y);
 }
@@ -214,8 +216,7 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
 }
 
 void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, int col_v,
-                               double v_scale, int col_sigma, int col_q,
-                               SparsePattern& Jm) const {
+                               double v_scale, int col_sigma, int col_q, SparsePattern& Jm) const {
   const double scale = 1.0;
   const double eta = flag_.damping;
   const BeamLayout& L = layout_;
@@ -244,17 +245,18 @@ void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, i
             double d2 = 0.0;
             if (curved_both)
               d2 = hs * (kCoefA[m1] * kCoefB[m2] * J(a, b) + kCoefB[m1] * kCoefA[m2] * J(b, a));
-            double dF = -c.weight * (Kc * kin.grad[i][m1][a] * kin.grad[i][m2][b] +
-                                     kin.moment[i] * d2);
+            double dF =
+                -c.weight * (Kc * kin.grad[i][m1][a] * kin.grad[i][m2][b] + kin.moment[i] * d2);
             if (eta > 0) {
               // d(rate)/dX_q,b = sum_r H(q, r)_(b, c) V_r,c ; d(rate)/dV_q,b = grad_q,b
               double drate = 0.0;
               if (curved_both)
                 for (int m3 = 0; m3 < 3; ++m3)
                   for (int cc = 0; cc < 2; ++cc)
-                    drate += hs * (kCoefA[m2] * kCoefB[m3] * J(b, cc) +
-                                   kCoefB[m2] * kCoefA[m3] * J(cc, b)) *
-                             kin.V[c.stencil[m3]][cc];
+                    drate +=
+                        hs *
+                        (kCoefA[m2] * kCoefB[m3] * J(b, cc) + kCoefB[m2] * kCoefA[m3] * J(cc, b)) *
+                        kin.V[c.stencil[m3]][cc];
               dF -= c.weight * eta * kin.grad[i][m1][a] * drate;
               const double dFv = -c.weight * eta * kin.grad[i][m1][a] * kin.grad[i][m2][b];
               Jm.add(row, col_v + fq, -rs * v_scale * dFv);
@@ -335,7 +337,8 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
       }
     }
   // V'/m* - F/w
-  for (int f = 0; f < L.n_free; ++f) Jm.add(L.v + f, L.v + f, cj * inv_m);
+  for (int f = 0; f < L.n_free; ++f)
+    Jm.add(L.v + f, L.v + f, cj * inv_m);
   push_force_jacobian(kin, L.v, L.x, L.v, 1.0, L.sigma, L.q, Jm);
   // g(X) = 0 (rows of mu) and G(X) V = 0 (rows of sigma)
   push_constraint_jacobian(kin, L.mu, L.x, Jm);
@@ -371,8 +374,8 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
   Jm.end();
 }
 
-void Beam::push_voltage_gradient(const BeamKinematics& kin, int i, int row, int col_x,
-                                 double scale, SparsePattern& Jm) const {
+void Beam::push_voltage_gradient(const BeamKinematics& kin, int i, int row, int col_x, double scale,
+                                 SparsePattern& Jm) const {
   for (int m = 0; m < 3; ++m) {
     const int p = curv_[i].stencil[m];
     if (p < 0) continue;
@@ -398,20 +401,23 @@ double Beam::input_power(const BeamKinematics& kin) const {
 double Beam::resistor_power(const BeamKinematics& kin) const {
   if (!layout_.circuit) return 0.0;
   double p = 0.0;
-  for (int i = 0; i < layout_.n_curv; ++i) p += curv_[i].weight * kin.volt[i] * kin.volt[i];
+  for (int i = 0; i < layout_.n_curv; ++i)
+    p += curv_[i].weight * kin.volt[i] * kin.volt[i];
   return p / circuit_.beta;
 }
 
 double Beam::damping_power(const BeamKinematics& kin) const {
   if (flag_.damping <= 0) return 0.0;
   double p = 0.0;
-  for (int i = 0; i < layout_.n_curv; ++i) p += curv_[i].weight * kin.rate[i] * kin.rate[i];
+  for (int i = 0; i < layout_.n_curv; ++i)
+    p += curv_[i].weight * kin.rate[i] * kin.rate[i];
   return flag_.damping * p;
 }
 
 double Beam::constraint_error(const BeamKinematics& kin) const {
   double e = 0.0;
-  for (const Vec2& t : kin.tangent) e = std::max(e, std::abs(t.norm() - 1.0));
+  for (const Vec2& t : kin.tangent)
+    e = std::max(e, std::abs(t.norm() - 1.0));
   return e;
 }
 
@@ -489,7 +495,8 @@ Sample Beam::diagnostics(const BeamKinematics& kin, const double* y) const {
 std::vector<double> Beam::differential_mask() const {
   const BeamLayout& L = layout_;
   std::vector<double> id(L.size, 1.0);
-  for (int j = 0; j < n_; ++j) id[L.sigma + j] = id[L.mu + j] = 0.0;
+  for (int j = 0; j < n_; ++j)
+    id[L.sigma + j] = id[L.mu + j] = 0.0;
   return id;
 }
 
@@ -554,7 +561,8 @@ void Beam::solve_tension(double t, std::vector<double>& y, BeamKinematics& kin) 
   // A = A0 + S sigma (A0: acceleration at sigma = 0), which is linear and tridiagonal in sigma.
   const BeamLayout& L = layout_;
   const int nn = n_ + 1;
-  for (int j = 0; j < n_; ++j) y[L.sigma + j] = 0.0;
+  for (int j = 0; j < n_; ++j)
+    y[L.sigma + j] = 0.0;
   evaluate(t, y.data(), kin);
   const double m = flag_.mass_ratio;
   std::vector<Vec2> A0(nn, Vec2::Zero());
@@ -564,8 +572,7 @@ void Beam::solve_tension(double t, std::vector<double>& y, BeamKinematics& kin) 
       is_free[k][a] = dof_[2 * k + a] >= 0;
       if (is_free[k][a]) {
         A0[k][a] = m * kin.force[k][a] / node_weight(k) +
-                   flag_.froude * flag_.gravity_direction[a] -
-                   m * (load_ ? kin.load[k][a] : 0.0);
+                   flag_.froude * flag_.gravity_direction[a] - m * (load_ ? kin.load[k][a] : 0.0);
       } else {
         double pos, vel;
         held_motion(k, a, t, pos, vel, A0[k][a]);
@@ -574,10 +581,14 @@ void Beam::solve_tension(double t, std::vector<double>& y, BeamKinematics& kin) 
   // Acceleration of node k per unit sigma_j (free components only).
   auto dA = [&](int k, int j) -> Vec2 {
     Vec2 d = Vec2::Zero();
-    if (j == k) d = kin.tangent[j];
-    else if (j == k - 1) d = -kin.tangent[j];
-    else return d;
-    for (int a = 0; a < 2; ++a) d[a] = is_free[k][a] ? m * d[a] / node_weight(k) : 0.0;
+    if (j == k)
+      d = kin.tangent[j];
+    else if (j == k - 1)
+      d = -kin.tangent[j];
+    else
+      return d;
+    for (int a = 0; a < 2; ++a)
+      d[a] = is_free[k][a] ? m * d[a] / node_weight(k) : 0.0;
     return d;
   };
   std::vector<Eigen::Triplet<double>> trip;
@@ -597,7 +608,8 @@ void Beam::solve_tension(double t, std::vector<double>& y, BeamKinematics& kin) 
   if (lu.info() != Eigen::Success)
     throw std::runtime_error("consistent initial state: the tension system is singular");
   const Eigen::VectorXd sig = lu.solve(rhs);
-  for (int j = 0; j < n_; ++j) y[L.sigma + j] = sig[j];
+  for (int j = 0; j < n_; ++j)
+    y[L.sigma + j] = sig[j];
 }
 
 void Beam::project_onto_constraints(std::vector<Vec2>& X, std::vector<Vec2>& V) const {
@@ -652,7 +664,8 @@ void Beam::project_onto_constraints(std::vector<Vec2>& X, std::vector<Vec2>& V) 
         fmt::format("initial state: cannot make the shape inextensible (max stretch {:.3g})", err));
   const Eigen::SparseMatrix<double> G = build_G(X);
   Eigen::VectorXd gv(n_);
-  for (int j = 0; j < n_; ++j) gv[j] = ((X[j + 1] - X[j]) / ds_).dot(V[j + 1] - V[j]);
+  for (int j = 0; j < n_; ++j)
+    gv[j] = ((X[j + 1] - X[j]) / ds_).dot(V[j + 1] - V[j]);
   if (gv.cwiseAbs().maxCoeff() > 0.0) apply(V, min_norm_step(G, -gv));
 }
 

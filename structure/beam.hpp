@@ -52,16 +52,16 @@ struct BeamLayout {
 /// Everything derived from (t, y) that residual, Jacobian and diagnostics share.
 struct BeamKinematics {
   double t = 0;
-  std::vector<Vec2> X, V;        ///< all nodes (held components filled from the motion law)
-  std::vector<Vec2> tangent;     ///< t_j = (X_{j+1} - X_j)/ds
-  std::vector<double> lambda;    ///< curvature at curvature nodes
+  std::vector<Vec2> X, V;                ///< all nodes (held components filled from the motion law)
+  std::vector<Vec2> tangent;             ///< t_j = (X_{j+1} - X_j)/ds
+  std::vector<double> lambda;            ///< curvature at curvature nodes
   std::vector<std::array<Vec2, 3>> grad; ///< dLambda_i/dX at stencil nodes
-  std::vector<double> volt;      ///< v_i = Q_i - alpha sqrt(K*) Lambda_i
-  std::vector<double> rate;      ///< dLambda_i/dt = grad Lambda_i . V (used with damping)
-  std::vector<double> moment;    ///< M_i = K* Lambda_i - alpha sqrt(K*) v_i + eta dLambda_i/dt
-  std::vector<double> sigma;     ///< tension per segment (copied from y)
-  std::vector<Vec2> force;       ///< internal force (bending + tension) on every node, not per length
-  std::vector<Vec2> load;        ///< external load per unit length (zero without a load)
+  std::vector<double> volt;              ///< v_i = Q_i - alpha sqrt(K*) Lambda_i
+  std::vector<double> rate;              ///< dLambda_i/dt = grad Lambda_i . V (used with damping)
+  std::vector<double> moment; ///< M_i = K* Lambda_i - alpha sqrt(K*) v_i + eta dLambda_i/dt
+  std::vector<double> sigma;  ///< tension per segment (copied from y)
+  std::vector<Vec2> force;    ///< internal force (bending + tension) on every node, not per length
+  std::vector<Vec2> load;     ///< external load per unit length (zero without a load)
 };
 
 class Beam {
@@ -88,11 +88,9 @@ public:
   void evaluate(double t, const double* y, BeamKinematics& kin) const;
 
   /// IDA residual r(t, y, y').
-  void residual(double t, const double* y, const double* yp, double* r,
-                BeamKinematics& kin) const;
+  void residual(double t, const double* y, const double* yp, double* r, BeamKinematics& kin) const;
   /// IDA Jacobian dr/dy + cj dr/dy' into the pattern (same entry sequence every call).
-  void jacobian(double t, double cj, const double* y, SparsePattern& J,
-                BeamKinematics& kin) const;
+  void jacobian(double t, double cj, const double* y, SparsePattern& J, BeamKinematics& kin) const;
 
   /// Power into the beam from the moving held ends and the external load (w_in rate).
   double input_power(const BeamKinematics& kin) const;
@@ -128,8 +126,8 @@ public:
   void push_constraint_jacobian(const BeamKinematics& kin, int row0, int col_x,
                                 SparsePattern& J) const;
   /// Push scale * dLambda_i/dX (free components) at row, X columns from col_x.
-  void push_voltage_gradient(const BeamKinematics& kin, int i, int row, int col_x,
-                             double scale, SparsePattern& J) const;
+  void push_voltage_gradient(const BeamKinematics& kin, int i, int row, int col_x, double scale,
+                             SparsePattern& J) const;
   /// Segment constraint value g_j.
   double constraint_value(const BeamKinematics& kin, int j) const;
   double node_weight(int k) const { return (k == 0 || k == n_) ? 0.5 * ds_ : ds_; }
@@ -156,11 +154,11 @@ private:
   BeamLoad load_;
   int n_ = 0;
   double ds_ = 0;
-  std::vector<int> dof_;            ///< 2(N+1) entries: free index or -1
+  std::vector<int> dof_; ///< 2(N+1) entries: free index or -1
   std::vector<CurvNode> curv_;
-  std::vector<int> curv_of_node_;   ///< node -> curvature index or -1
-  int held_node_ = -1;              ///< the clamped/pinned node (heave applies), -1 none
-  int roller_node_ = -1;            ///< pinned–pinned sliding end (y held, x free)
+  std::vector<int> curv_of_node_; ///< node -> curvature index or -1
+  int held_node_ = -1;            ///< the clamped/pinned node (heave applies), -1 none
+  int roller_node_ = -1;          ///< pinned–pinned sliding end (y held, x free)
   Vec2 clamp_tangent_{1.0, 0.0};
   bool clamped_ = false;
   int tip_node_ = 0;

@@ -31,17 +31,21 @@ void FixedStepIntegrator::initialize(double t0, const std::vector<double>& y0,
   y_work_.assign(L.size, 0.0);
 
   std::vector<double> z(nz_), r(nz_);
-  for (int f = 0; f < L.n_free; ++f) z[f] = y0[L.x + f];
-  for (int j = 0; j < L.n_seg; ++j) z[zs_ + j] = y0[L.sigma + j];
+  for (int f = 0; f < L.n_free; ++f)
+    z[f] = y0[L.x + f];
+  for (int j = 0; j < L.n_seg; ++j)
+    z[zs_ + j] = y0[L.sigma + j];
   if (L.circuit)
-    for (int i = 0; i < L.n_curv; ++i) z[zq_ + i] = y0[L.q + i];
+    for (int i = 0; i < L.n_curv; ++i)
+      z[zq_ + i] = y0[L.q + i];
   t_ += dt_; // the pattern is recorded at a representative point
   system(z, r, true);
   t_ -= dt_;
   A_ = sun::make_csc(pattern_, ctx_);
   rhs_ = sun::make_vector(nz_, ctx_);
   dz_ = sun::make_vector(nz_, ctx_);
-  ls_ = sun::LinearSolver(sun::not_null(SUNLinSol_KLU(rhs_.get(), A_.get(), ctx_), "SUNLinSol_KLU"));
+  ls_ =
+      sun::LinearSolver(sun::not_null(SUNLinSol_KLU(rhs_.get(), A_.get(), ctx_), "SUNLinSol_KLU"));
   if (SUNLinSolInitialize(ls_.get()) != 0) throw std::runtime_error("KLU initialization failed");
 }
 
@@ -57,7 +61,8 @@ void FixedStepIntegrator::expand(const std::vector<double>& z, std::vector<doubl
     y[L.mu + j] = 0.0;
   }
   if (L.circuit)
-    for (int i = 0; i < L.n_curv; ++i) y[L.q + i] = z[zq_ + i];
+    for (int i = 0; i < L.n_curv; ++i)
+      y[L.q + i] = z[zq_ + i];
 }
 
 void FixedStepIntegrator::system(const std::vector<double>& z, std::vector<double>& r,
@@ -78,7 +83,8 @@ void FixedStepIntegrator::system(const std::vector<double>& z, std::vector<doubl
       r[f] = inv_m * acc - kin_.force[k][a] / beam_.node_weight(k) -
              fl.froude * inv_m * fl.gravity_direction[a] + kin_.load[k][a];
     }
-  for (int j = 0; j < L.n_seg; ++j) r[zs_ + j] = beam_.constraint_value(kin_, j);
+  for (int j = 0; j < L.n_seg; ++j)
+    r[zs_ + j] = beam_.constraint_value(kin_, j);
   const double ak = cc.alpha * std::sqrt(fl.stiffness);
   const double w02 = cc.omega0 * cc.omega0, inv_beta = 1.0 / cc.beta;
   if (L.circuit)
@@ -89,7 +95,8 @@ void FixedStepIntegrator::system(const std::vector<double>& z, std::vector<doubl
   if (!with_jacobian) return;
   ++stats_.jacobian_evals;
   pattern_.begin();
-  for (int f = 0; f < L.n_free; ++f) pattern_.add(f, f, inv_m * inv_dt2);
+  for (int f = 0; f < L.n_free; ++f)
+    pattern_.add(f, f, inv_m * inv_dt2);
   beam_.push_force_jacobian(kin_, 0, 0, 0, 1.0 / dt_, zs_, zq_, pattern_);
   beam_.push_constraint_jacobian(kin_, zs_, 0, pattern_);
   if (L.circuit) {
@@ -106,10 +113,13 @@ void FixedStepIntegrator::step() {
   const BeamLayout& L = beam_.layout();
   std::vector<double> z(nz_), r(nz_);
   // Predictor: linear extrapolation of X, previous tension and charge.
-  for (int f = 0; f < L.n_free; ++f) z[f] = 2.0 * y_[L.x + f] - x_old_[f];
-  for (int j = 0; j < L.n_seg; ++j) z[zs_ + j] = y_[L.sigma + j];
+  for (int f = 0; f < L.n_free; ++f)
+    z[f] = 2.0 * y_[L.x + f] - x_old_[f];
+  for (int j = 0; j < L.n_seg; ++j)
+    z[zs_ + j] = y_[L.sigma + j];
   if (L.circuit)
-    for (int i = 0; i < L.n_curv; ++i) z[zq_ + i] = y_[L.q + i];
+    for (int i = 0; i < L.n_curv; ++i)
+      z[zq_ + i] = y_[L.q + i];
   bool converged = false;
   for (int it = 0; it < p_.newton_max_iter; ++it) {
     system(z, r, true);
@@ -118,7 +128,8 @@ void FixedStepIntegrator::step() {
     if (SUNLinSolSetup(ls_.get(), A_.get()) != 0)
       throw SolverError(fmt::format("fixed_step: KLU factorization failed at t = {:.6g}", t_), t_);
     double* b = N_VGetArrayPointer(rhs_.get());
-    for (int i = 0; i < nz_; ++i) b[i] = -r[i];
+    for (int i = 0; i < nz_; ++i)
+      b[i] = -r[i];
     if (SUNLinSolSolve(ls_.get(), A_.get(), dz_.get(), rhs_.get(), 0.0) != 0)
       throw SolverError(fmt::format("fixed_step: KLU solve failed at t = {:.6g}", t_), t_);
     const double* d = N_VGetArrayPointer(dz_.get());
@@ -152,7 +163,8 @@ void FixedStepIntegrator::step() {
   expand(z, y_new);
   beam_.evaluate(t_ + dt_, y_new.data(), kin_);
   if (L.inductor)
-    for (int i = 0; i < L.n_curv; ++i) y_new[L.phi + i] = y_[L.phi + i] + dt_ * kin_.volt[i];
+    for (int i = 0; i < L.n_curv; ++i)
+      y_new[L.phi + i] = y_[L.phi + i] + dt_ * kin_.volt[i];
   w_in_prev_ = w_in_;
   w_r_prev_ = w_r_;
   w_d_prev_ = w_d_;
@@ -177,7 +189,8 @@ void FixedStepIntegrator::advance_to(double t) {
   // Report the solution at t by linear interpolation within the last step.
   const double th = (t_ - t < eps) ? 1.0 : 1.0 - (t_ - t) / dt_;
   y_out_.resize(y_.size());
-  for (std::size_t i = 0; i < y_.size(); ++i) y_out_[i] = y_prev_[i] + th * (y_[i] - y_prev_[i]);
+  for (std::size_t i = 0; i < y_.size(); ++i)
+    y_out_[i] = y_prev_[i] + th * (y_[i] - y_prev_[i]);
   w_in_out_ = w_in_prev_ + th * (w_in_ - w_in_prev_);
   w_r_out_ = w_r_prev_ + th * (w_r_ - w_r_prev_);
   w_d_out_ = w_d_prev_ + th * (w_d_ - w_d_prev_);

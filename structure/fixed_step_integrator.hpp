@@ -47,8 +47,8 @@ private:
   SparsePattern pattern_;
   BeamKinematics kin_;
   double t_ = 0, dt_ = 0;
-  std::vector<double> y_, y_prev_;       ///< DAE-layout states at t^n and t^{n-1}
-  std::vector<double> x_old_;            ///< X_free at t^{n-1}
+  std::vector<double> y_, y_prev_; ///< DAE-layout states at t^n and t^{n-1}
+  std::vector<double> x_old_;      ///< X_free at t^{n-1}
   std::vector<double> y_work_;
   double w_in_ = 0, w_r_ = 0, w_in_prev_ = 0, w_r_prev_ = 0, w_d_ = 0, w_d_prev_ = 0;
   // Output at the requested time (linear interpolation between the bracketing steps).

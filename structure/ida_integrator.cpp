@@ -16,8 +16,8 @@ IdaIntegrator* self(void* user_data) { return static_cast<IdaIntegrator*>(user_d
 int residual_tramp(realtype t, N_Vector y, N_Vector yp, N_Vector r, void* ud) {
   return self(ud)->residual_cb(t, y, yp, r);
 }
-int jacobian_tramp(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J,
-                   void* ud, N_Vector, N_Vector, N_Vector) {
+int jacobian_tramp(realtype t, realtype cj, N_Vector y, N_Vector, N_Vector, SUNMatrix J, void* ud,
+                   N_Vector, N_Vector, N_Vector) {
   return self(ud)->jacobian_cb(t, cj, y, J);
 }
 int quadrature_tramp(realtype t, N_Vector y, N_Vector yp, N_Vector q, void* ud) {
@@ -75,7 +75,8 @@ void IdaIntegrator::initialize(double t0, const std::vector<double>& y0,
   // converges like 1/h, so a tight absolute tolerance on it stalls the corrector at small h.
   atol_ = sun::make_vector(n, ctx_);
   double* at = N_VGetArrayPointer(atol_.get());
-  for (long i = 0; i < n; ++i) at[i] = mask[i] > 0 ? p_.atol : kAlgebraicAtol;
+  for (long i = 0; i < n; ++i)
+    at[i] = mask[i] > 0 ? p_.atol : kAlgebraicAtol;
   check(IDASVtolerances(mem_.get(), p_.rtol, atol_.get()), "IDASVtolerances");
 
   beam_.jacobian(t0, 1.0, y0.data(), pattern_, kin_); // records the sparsity pattern
@@ -109,7 +110,8 @@ void IdaIntegrator::advance_to(double t) {
                       t_);
   check(IDASetMaxNumSteps(mem_.get(), remaining), "IDASetMaxNumSteps");
   realtype tret = t_;
-  const int flag = IDASolve(mem_.get(), std::min(t, t_stop_), &tret, y_.get(), yp_.get(), IDA_NORMAL);
+  const int flag =
+      IDASolve(mem_.get(), std::min(t, t_stop_), &tret, y_.get(), yp_.get(), IDA_NORMAL);
   rethrow_callback_error();
   if (flag < 0) {
     IDAGetCurrentTime(mem_.get(), &tret);
@@ -187,8 +189,10 @@ std::vector<double> IdaIntegrator::weighted_local_errors() const {
   sun::Context ctx;
   sun::Vector e = sun::make_vector(n, ctx), w = sun::make_vector(n, ctx);
   std::vector<double> out(n, 0.0);
-  if (IDAGetEstLocalErrors(mem_.get(), e.get()) < 0 || IDAGetErrWeights(mem_.get(), w.get()) < 0) return out;
-  for (long i = 0; i < n; ++i) out[i] = NV_Ith_S(e.get(), i) * NV_Ith_S(w.get(), i);
+  if (IDAGetEstLocalErrors(mem_.get(), e.get()) < 0 || IDAGetErrWeights(mem_.get(), w.get()) < 0)
+    return out;
+  for (long i = 0; i < n; ++i)
+    out[i] = NV_Ith_S(e.get(), i) * NV_Ith_S(w.get(), i);
   return out;
 }
 

@@ -24,7 +24,8 @@ std::vector<Vec2> positions_from_heights(const Beam& beam, const std::vector<dou
   for (int k = h + dir; k >= 0 && k <= n; k += dir) {
     const double dy = y[k] - y[k - dir];
     if (std::abs(dy) >= ds)
-      throw std::invalid_argument("initial shape is too steep: a segment would rise more than its length");
+      throw std::invalid_argument(
+          "initial shape is too steep: a segment would rise more than its length");
     X[k] = Vec2(X[k - dir].x() + dir * std::sqrt(ds * ds - dy * dy), y[k]);
   }
   return X;
@@ -36,12 +37,14 @@ std::vector<Vec2> initial_positions(const Beam& beam, const InitialShape& shape)
   switch (shape.shape) {
   case ShapeKind::Straight: {
     std::vector<Vec2> X(n + 1);
-    for (int k = 0; k <= n; ++k) X[k] = beam.reference_position(k);
+    for (int k = 0; k <= n; ++k)
+      X[k] = beam.reference_position(k);
     return X;
   }
   case ShapeKind::Sine: {
     std::vector<double> y(n + 1);
-    for (int k = 0; k <= n; ++k) y[k] = shape.amplitude * std::sin(std::numbers::pi * k * ds);
+    for (int k = 0; k <= n; ++k)
+      y[k] = shape.amplitude * std::sin(std::numbers::pi * k * ds);
     return positions_from_heights(beam, y);
   }
   case ShapeKind::Arc: {

@@ -56,9 +56,11 @@ void SparsePattern::end() {
     }
     slot_[idx] = static_cast<std::int64_t>(rowind_.size()) - 1;
   }
-  for (int c = 0; c < n_; ++c) colptr_[c + 1] += colptr_[c];
+  for (int c = 0; c < n_; ++c)
+    colptr_[c + 1] += colptr_[c];
   values_.assign(rowind_.size(), 0.0);
-  for (std::size_t idx = 0; idx < slot_.size(); ++idx) values_[slot_[idx]] += rec_val_[idx];
+  for (std::size_t idx = 0; idx < slot_.size(); ++idx)
+    values_[slot_[idx]] += rec_val_[idx];
   built_ = true;
   cursor_ = slot_.size();
 }

@@ -16,8 +16,7 @@ Vector make_vector(sunindextype n, SUNContext ctx) {
 }
 
 Matrix make_csc(const SparsePattern& p, SUNContext ctx) {
-  Matrix A(not_null(SUNSparseMatrix(p.size(), p.size(), p.nnz(), CSC_MAT, ctx),
-                    "SUNSparseMatrix"));
+  Matrix A(not_null(SUNSparseMatrix(p.size(), p.size(), p.nnz(), CSC_MAT, ctx), "SUNSparseMatrix"));
   copy_into(p, A.get());
   return A;
 }

@@ -3,9 +3,9 @@
 /// One owner per SUNDIALS object. Declare the context first so it is destroyed last.
 
 #include <memory>
+#include <nvector/nvector_serial.h>
 #include <stdexcept>
 #include <string>
-#include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>

@@ -33,7 +33,8 @@ std::vector<std::vector<double>> dense(const SparsePattern& P) {
   const int n = P.size();
   std::vector<std::vector<double>> D(n, std::vector<double>(n, 0.0));
   for (int c = 0; c < n; ++c)
-    for (auto k = P.colptr()[c]; k < P.colptr()[c + 1]; ++k) D[P.rowind()[k]][c] = P.values()[k];
+    for (auto k = P.colptr()[c]; k < P.colptr()[c + 1]; ++k)
+      D[P.rowind()[k]][c] = P.values()[k];
   return D;
 }
 
@@ -149,7 +150,8 @@ TEST_SUITE("beam") {
       BeamKinematics kin;
       beam.residual(0.0, y.data(), yp.data(), r.data(), kin);
       double rmax = 0.0;
-      for (double v : r) rmax = std::max(rmax, std::abs(v));
+      for (double v : r)
+        rmax = std::max(rmax, std::abs(v));
       // The velocity-level and acceleration-level constraints hold; the force rows are
       // satisfied by construction of y'.
       CHECK(rmax < 1e-9);

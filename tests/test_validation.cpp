@@ -134,8 +134,8 @@ TEST_SUITE("pinned_pinned") {
     REQUIRE(out.status == "complete");
     const ModalError semi = pinned_error(out, p, analytic::central_difference_lambda(150));
     const ModalError cont = pinned_error(out, p, kPi * kPi);
-    INFO("semi-discrete: y " << semi.y << ", v " << semi.v << "; continuous: y " << cont.y
-                             << ", v " << cont.v);
+    INFO("semi-discrete: y " << semi.y << ", v " << semi.v << "; continuous: y " << cont.y << ", v "
+                             << cont.v);
     CHECK(semi.y < 1e-4);
     CHECK(semi.v < 1e-4);
     CHECK(cont.y < 1e-3);
@@ -162,11 +162,13 @@ TEST_SUITE("forced_heave") {
   }
 
   TEST_CASE("RC circuit (omega0 = 0): amplification across both first resonances") {
-    for (double w : {1.0, 3.3, 3.8, 10.0, 15.0, 21.0, 25.0, 30.0}) check_amplification(w, 0.0);
+    for (double w : {1.0, 3.3, 3.8, 10.0, 15.0, 21.0, 25.0, 30.0})
+      check_amplification(w, 0.0);
   }
 
   TEST_CASE("RLC circuit (omega0 = 15): the trough at omega = omega0") {
-    for (double w : {1.0, 3.3, 3.8, 10.0, 14.0, 15.0, 16.0, 21.0}) check_amplification(w, 15.0);
+    for (double w : {1.0, 3.3, 3.8, 10.0, 14.0, 15.0, 16.0, 21.0})
+      check_amplification(w, 15.0);
     // The trough: the inductor's resonance adds damping exactly at omega0.
     const double rc = std::abs(analytic::heave_tip_transfer(linear_beam(heave_case(15, 0)), 15));
     const double rlc = std::abs(analytic::heave_tip_transfer(linear_beam(heave_case(15, 15)), 15));
@@ -431,5 +433,15 @@ TEST_SUITE("slow") {
     INFO("errors " << err[0] << " " << err[1]);
     CHECK(err[1] < 2e-2);
     CHECK(err[0] / err[1] == doctest::Approx(2.0).epsilon(0.15));
+  }
+}
+
+TEST_SUITE("slow") {
+  TEST_CASE("undamped release from an arc: correct but slow (IDA resolves the top modes)") {
+    // The same scene as the hard cases with eta = 0: every discrete mode up to
+    // omega ~ 4.5e4 is excited and kept, so h ~ 3e-7 (1.5e6 steps to t = 0.5, ~2 min).
+    Params p = arc_release(1.0, 0.25);
+    p.flag.damping = 0.0;
+    check_hard_case(p);
   }
 }

@@ -33,7 +33,8 @@ inline double energy_defect(const RunOutput& out) {
 
 inline double max_constraint_error(const RunOutput& out) {
   double c = 0.0;
-  for (const Sample& s : out.samples) c = std::max(c, s.constraint_err);
+  for (const Sample& s : out.samples)
+    c = std::max(c, s.constraint_err);
   return c;
 }
 
@@ -76,7 +77,8 @@ inline InitialState harmonic_heave_state(const Params& p) {
   InitialState st;
   st.X = positions_from_heights(beam, y);
   st.V.resize(N + 1);
-  for (int k = 0; k <= N; ++k) st.V[k] = Vec2(0.0, yt[k]);
+  for (int k = 0; k <= N; ++k)
+    st.V[k] = Vec2(0.0, yt[k]);
   if (p.circuit.active()) {
     for (int i = 0; i < beam.layout().n_curv; ++i) {
       const auto& h = shape[beam.curvature_node(i)];

@@ -41,10 +41,10 @@ struct HeaveParams {
 
 /// [flag] — the inextensible Euler–Bernoulli beam.
 struct FlagParams {
-  int n_segments = 150;     ///< N (>= 4); nodes s_k = k/N
-  double mass_ratio = 1.0;  ///< m* = rho L / m_s (> 0); beam mass per length is 1/m*
-  double stiffness = 1.0;   ///< K* = k_b / (rho U^2 L^3) (> 0)
-  double froude = 0.0;      ///< Fr = g L / U^2 (>= 0; 0 = no gravity)
+  int n_segments = 150;    ///< N (>= 4); nodes s_k = k/N
+  double mass_ratio = 1.0; ///< m* = rho L / m_s (> 0); beam mass per length is 1/m*
+  double stiffness = 1.0;  ///< K* = k_b / (rho U^2 L^3) (> 0)
+  double froude = 0.0;     ///< Fr = g L / U^2 (>= 0; 0 = no gravity)
   /// Kelvin–Voigt internal damping eta (>= 0): M += eta dLambda/dt. 0 = the paper's model.
   /// Damps bending mode k at rate eta omega_k^2 / (2 K*): a small value removes the
   /// discrete high modes that a non-smooth release excites (README "Time integration").
@@ -75,11 +75,11 @@ enum class Method { Ida, FixedStep };
 /// [solver] — the structure's time integrator.
 struct SolverParams {
   Method method = Method::Ida;
-  double rtol = 1e-6;      ///< IDA relative tolerance (0, 1)
-  double atol = 1e-9;      ///< IDA absolute tolerance (> 0)
-  double dt = 1e-3;        ///< fixed_step time step (> 0)
-  int max_order = 2;       ///< IDA maximum BDF order (1..5); 2 = A-stable (README "Time integration")
-  double max_step = 0.0;   ///< IDA maximum step (0 = no limit)
+  double rtol = 1e-6;    ///< IDA relative tolerance (0, 1)
+  double atol = 1e-9;    ///< IDA absolute tolerance (> 0)
+  double dt = 1e-3;      ///< fixed_step time step (> 0)
+  int max_order = 2;     ///< IDA maximum BDF order (1..5); 2 = A-stable (README "Time integration")
+  double max_step = 0.0; ///< IDA maximum step (0 = no limit)
   long max_steps = 100000000; ///< total step budget of a run
   double newton_tol = 1e-10;  ///< fixed_step Newton tolerance on the scaled update
   int newton_max_iter = 20;   ///< fixed_step Newton iteration limit per step

@@ -24,24 +24,24 @@ struct Sample {
 
 /// Column names of timeseries.csv, in the order of Sample's fields.
 inline const std::vector<std::string>& sample_columns() {
-  static const std::vector<std::string> names{
-      "t", "tip_x", "tip_y", "mid_y", "mid_v", "power",
-      "e_mech", "e_elec", "w_in", "w_r", "constraint_err", "w_damp"};
+  static const std::vector<std::string> names{"t",     "tip_x", "tip_y",          "mid_y",
+                                              "mid_v", "power", "e_mech",         "e_elec",
+                                              "w_in",  "w_r",   "constraint_err", "w_damp"};
   return names;
 }
 inline std::vector<double> sample_values(const Sample& s) {
-  return {s.t, s.tip_x, s.tip_y, s.mid_y, s.mid_v, s.power,
-          s.e_mech, s.e_elec, s.w_in, s.w_r, s.constraint_err, s.w_damp};
+  return {s.t,      s.tip_x,  s.tip_y, s.mid_y, s.mid_v,          s.power,
+          s.e_mech, s.e_elec, s.w_in,  s.w_r,   s.constraint_err, s.w_damp};
 }
 
 /// One field snapshot of the beam (fields.h5). Node arrays have N+1 entries,
 /// segment arrays N (at the segment midpoints s_mid).
 struct FieldSnapshot {
   double t = 0;
-  std::vector<double> x, y;       ///< node positions
-  std::vector<double> v;          ///< voltage at nodes (0 where no patch unknown: free/pinned ends)
-  std::vector<double> curvature;  ///< signed curvature Lambda at nodes (0 at free/pinned ends)
-  std::vector<double> tension;    ///< sigma per segment
+  std::vector<double> x, y;      ///< node positions
+  std::vector<double> v;         ///< voltage at nodes (0 where no patch unknown: free/pinned ends)
+  std::vector<double> curvature; ///< signed curvature Lambda at nodes (0 at free/pinned ends)
+  std::vector<double> tension;   ///< sigma per segment
 };
 
 /// Cost of a run, reported in summary.json and by the benchmark.

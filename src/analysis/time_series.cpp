@@ -20,15 +20,15 @@ void check_series(std::span<const double> t, std::span<const double> y, const ch
   for (std::size_t i = 1; i < t.size(); ++i)
     if (!(t[i] > t[i - 1]))
       throw std::invalid_argument(std::string(who) + ": times must increase strictly, but t[" +
-                                  std::to_string(i) + "] = " + std::to_string(t[i]) +
-                                  " after " + std::to_string(t[i - 1]));
+                                  std::to_string(i) + "] = " + std::to_string(t[i]) + " after " +
+                                  std::to_string(t[i - 1]));
 }
 
 /// y at time tt by linear interpolation; tt within [t.front(), t.back()].
 double interpolate(std::span<const double> t, std::span<const double> y, double tt) {
   auto it = std::upper_bound(t.begin(), t.end(), tt);
-  std::size_t i = std::clamp<std::size_t>(static_cast<std::size_t>(it - t.begin()), 1,
-                                          t.size() - 1);
+  std::size_t i =
+      std::clamp<std::size_t>(static_cast<std::size_t>(it - t.begin()), 1, t.size() - 1);
   const double w = (tt - t[i - 1]) / (t[i] - t[i - 1]);
   return y[i - 1] + w * (y[i] - y[i - 1]);
 }
@@ -102,7 +102,8 @@ double relative_spread(const std::vector<double>& c) {
   if (n < 2) return 0.0;
   const double mean = (c.back() - c.front()) / n;
   double var = 0;
-  for (std::size_t j = 1; j < c.size(); ++j) var += std::pow(c[j] - c[j - 1] - mean, 2);
+  for (std::size_t j = 1; j < c.size(); ++j)
+    var += std::pow(c[j] - c[j - 1] - mean, 2);
   return std::sqrt(var / n) / mean;
 }
 
@@ -119,8 +120,8 @@ PeriodicStats periodic_stats(std::span<const double> t, std::span<const double> 
                                 std::to_string(hysteresis));
 
   const double t_skip = t.front() + skip_fraction * (t.back() - t.front());
-  const auto i0 = static_cast<std::size_t>(
-      std::lower_bound(t.begin(), t.end(), t_skip) - t.begin());
+  const auto i0 =
+      static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t_skip) - t.begin());
   PeriodicStats st;
   st.t_begin = t[i0];
   st.t_end = t.back();
@@ -149,9 +150,10 @@ double window_average_rate(std::span<const double> t, std::span<const double> cu
   check_series(t, cumulative, "window_average_rate");
   if (!(t_begin < t_end && t_begin >= t.front() && t_end <= t.back()))
     throw std::invalid_argument("window_average_rate: need t.front() <= t_begin < t_end <= "
-                                "t.back() = [" + std::to_string(t.front()) + ", " +
-                                std::to_string(t.back()) + "], got [" +
-                                std::to_string(t_begin) + ", " + std::to_string(t_end) + "]");
+                                "t.back() = [" +
+                                std::to_string(t.front()) + ", " + std::to_string(t.back()) +
+                                "], got [" + std::to_string(t_begin) + ", " +
+                                std::to_string(t_end) + "]");
   return (interpolate(t, cumulative, t_end) - interpolate(t, cumulative, t_begin)) /
          (t_end - t_begin);
 }
@@ -160,17 +162,15 @@ std::string classify_response(const PeriodicStats& tip, double tip_y_final,
                               double deflection_threshold, double flutter_threshold) {
   if (!std::isfinite(tip.p2p) || !std::isfinite(tip.mean) || !std::isfinite(tip_y_final))
     throw std::invalid_argument("classify_response: non-finite tip statistics (p2p = " +
-                                std::to_string(tip.p2p) + ", mean = " +
-                                std::to_string(tip.mean) + ", final tip y = " +
-                                std::to_string(tip_y_final) + ")");
+                                std::to_string(tip.p2p) + ", mean = " + std::to_string(tip.mean) +
+                                ", final tip y = " + std::to_string(tip_y_final) + ")");
   const bool oscillating = tip.periods >= 1 && tip.p2p >= flutter_threshold;
   if (!oscillating) {
     const double d = std::abs(tip_y_final);
     if (d < kStraightThreshold) return "straight";
     return d < deflection_threshold ? "small-deflection" : "large-deflection";
   }
-  return std::abs(tip.mean) < 0.25 * (0.5 * tip.p2p) ? "symmetric-flutter"
-                                                     : "asymmetric-flutter";
+  return std::abs(tip.mean) < 0.25 * (0.5 * tip.p2p) ? "symmetric-flutter" : "asymmetric-flutter";
 }
 
 } // namespace piezoflag::analysis

@@ -43,8 +43,7 @@ inline constexpr double kDefaultHysteresis = 0.05;
 /// t and y must have the same size >= 2, t strictly increasing; 0 <= skip_fraction < 1;
 /// 0 <= hysteresis < 0.5. Throws std::invalid_argument otherwise.
 PeriodicStats periodic_stats(std::span<const double> t, std::span<const double> y,
-                             double skip_fraction = 0.5,
-                             double hysteresis = kDefaultHysteresis);
+                             double skip_fraction = 0.5, double hysteresis = kDefaultHysteresis);
 
 /// Mean rate of a cumulative quantity C(t) (e.g. the resistor work w_r) over
 /// [t_begin, t_end]: (C(t_end) - C(t_begin)) / (t_end - t_begin), C linearly
@@ -69,7 +68,6 @@ inline constexpr double kStraightThreshold = 0.01;
 /// Lengths are in units of the flag length L. Throws std::invalid_argument on
 /// non-finite input.
 std::string classify_response(const PeriodicStats& tip, double tip_y_final,
-                              double deflection_threshold = 0.1,
-                              double flutter_threshold = 0.05);
+                              double deflection_threshold = 0.1, double flutter_threshold = 0.05);
 
 } // namespace piezoflag::analysis

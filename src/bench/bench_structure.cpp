@@ -64,11 +64,12 @@ double cpu_at_error(std::vector<Point> pts, double target, bool& extrapolated) {
   if (pts.size() < 2) throw std::runtime_error("bench: fewer than two usable points");
   std::sort(pts.begin(), pts.end(), [](auto& a, auto& b) { return a.err_semi > b.err_semi; });
   std::size_t i = 0;
-  while (i + 2 < pts.size() && pts[i + 1].err_semi > target) ++i;
+  while (i + 2 < pts.size() && pts[i + 1].err_semi > target)
+    ++i;
   const Point &p0 = pts[i], &p1 = pts[i + 1];
   extrapolated = !(p0.err_semi >= target && p1.err_semi <= target);
-  const double u = (std::log(target) - std::log(p0.err_semi)) /
-                   (std::log(p1.err_semi) - std::log(p0.err_semi));
+  const double u =
+      (std::log(target) - std::log(p0.err_semi)) / (std::log(p1.err_semi) - std::log(p0.err_semi));
   return std::exp(std::log(p0.cpu) + u * (std::log(p1.cpu) - std::log(p0.cpu)));
 }
 
@@ -79,11 +80,12 @@ int bench_structure(const StructureBenchOptions& opt) {
   fs::create_directories(opt.out);
   const double target = 1e-4;
   std::vector<Point> ida, fixed;
-  fmt::print("bench structure: pinned-pinned free vibration (paper A.2.2), N = {}, t in [0, {}],\n"
-             "  alpha = 0.3, omega0 = 10, beta = K* = m* = 1, y(s,0) = 1e-3 sin(pi s).\n"
-             "  err = max |y_mid - exact| / a; 'semi' = exact solution of the semi-discrete linear\n"
-             "  system (time-integration error), 'cont' = exact continuous solution (total error).\n\n",
-             opt.n_segments, opt.t_end);
+  fmt::print(
+      "bench structure: pinned-pinned free vibration (paper A.2.2), N = {}, t in [0, {}],\n"
+      "  alpha = 0.3, omega0 = 10, beta = K* = m* = 1, y(s,0) = 1e-3 sin(pi s).\n"
+      "  err = max |y_mid - exact| / a; 'semi' = exact solution of the semi-discrete linear\n"
+      "  system (time-integration error), 'cont' = exact continuous solution (total error).\n\n",
+      opt.n_segments, opt.t_end);
   fmt::print("{:<11} {:>9} {:>11} {:>11} {:>9} {:>9} {:>6}\n", "method", "setting", "err_semi",
              "err_cont", "cpu_s", "steps", "jacs");
   auto show = [](const Point& p) {
@@ -112,8 +114,8 @@ int bench_structure(const StructureBenchOptions& opt) {
     csv << "method,setting,err_semi,err_cont,cpu_s,steps,jacobian_evals,status\n";
     for (const auto* v : {&ida, &fixed})
       for (const Point& p : *v)
-        csv << fmt::format("{},{},{},{},{},{},{},{}\n", p.method, p.setting, p.err_semi,
-                           p.err_cont, p.cpu, p.steps, p.jacs, p.status);
+        csv << fmt::format("{},{},{},{},{},{},{},{}\n", p.method, p.setting, p.err_semi, p.err_cont,
+                           p.cpu, p.steps, p.jacs, p.status);
   }
   bool ex_ida = false, ex_fixed = false;
   const double c_ida = cpu_at_error(ida, target, ex_ida);
@@ -122,19 +124,20 @@ int bench_structure(const StructureBenchOptions& opt) {
              ex_ida ? " (extrapolated)" : "", c_fixed,
              ex_fixed ? " (extrapolated along the measured first-order slope)" : "");
   if (opt.plot) {
-    const std::string cmd = fmt::format("/usr/bin/python3 '{}/plot_work_precision.py' '{}'",
-                                        PIEZOFLAG_SCRIPTS_DIR, (opt.out / "work_precision.csv").string());
+    const std::string cmd =
+        fmt::format("/usr/bin/python3 '{}/plot_work_precision.py' '{}'", PIEZOFLAG_SCRIPTS_DIR,
+                    (opt.out / "work_precision.csv").string());
     if (std::system(cmd.c_str()) != 0)
       fmt::print(stderr, "note: the plot was not made (needs /usr/bin/python3 with matplotlib)\n");
   }
   // A ratio with no extrapolation: the most accurate fixed-step run against the cheapest
   // IDA run that is at least as accurate.
-  const auto best_fixed = std::min_element(fixed.begin(), fixed.end(), [](auto& a, auto& b) {
-    return a.err_semi < b.err_semi;
-  });
+  const auto best_fixed = std::min_element(
+      fixed.begin(), fixed.end(), [](auto& a, auto& b) { return a.err_semi < b.err_semi; });
   double cheapest = -1;
   for (const Point& p : ida)
-    if (p.status == "complete" && p.err_semi <= best_fixed->err_semi && (cheapest < 0 || p.cpu < cheapest))
+    if (p.status == "complete" && p.err_semi <= best_fixed->err_semi &&
+        (cheapest < 0 || p.cpu < cheapest))
       cheapest = p.cpu;
   if (cheapest > 0)
     fmt::print("measured lower bound (no extrapolation): fixed_step dt = {:g} (err {:.3g}) takes "

@@ -82,9 +82,9 @@ void check_length(const char* name, std::size_t got, std::size_t want) {
 std::size_t checked_node_count(const std::filesystem::path& path, std::span<const double> s_nodes,
                                std::span<const double> s_mid) {
   if (s_nodes.size() < 2 || s_mid.size() + 1 != s_nodes.size())
-    throw std::invalid_argument(fmt::format(
-        "FieldsH5 '{}': need N+1 >= 2 nodes and N midpoints, got {} and {}", path.string(),
-        s_nodes.size(), s_mid.size()));
+    throw std::invalid_argument(
+        fmt::format("FieldsH5 '{}': need N+1 >= 2 nodes and N midpoints, got {} and {}",
+                    path.string(), s_nodes.size(), s_mid.size()));
   return s_nodes.size();
 }
 
@@ -101,8 +101,7 @@ H5::H5File create_file(const std::filesystem::path& path) {
 
 FieldsH5::FieldsH5(const std::filesystem::path& path, std::span<const double> s_nodes,
                    std::span<const double> s_mid)
-    : path_(path), n_nodes_(checked_node_count(path, s_nodes, s_mid)),
-      file_(create_file(path)) {
+    : path_(path), n_nodes_(checked_node_count(path, s_nodes, s_mid)), file_(create_file(path)) {
   try {
     write_string_attribute(file_, "status", "partial");
   } catch (const H5::Exception& e) {
@@ -139,8 +138,8 @@ void FieldsH5::create_static(const std::string& name, std::span<const double> va
 }
 
 // width 0 means a 1-d series (n); otherwise a 2-d one (n, width).
-H5::DataSet FieldsH5::create_series(const std::string& name, std::size_t width,
-                                    const char* units, const char* description) {
+H5::DataSet FieldsH5::create_series(const std::string& name, std::size_t width, const char* units,
+                                    const char* description) {
   try {
     const int rank = width == 0 ? 1 : 2;
     const hsize_t dims[2] = {0, width};
@@ -196,9 +195,7 @@ void FieldsH5::append_row(H5::DataSet& ds, const std::string& name, std::span<co
   }
 }
 
-void FieldsH5::mark_complete() {
-  set_attribute("status", std::string("complete"));
-}
+void FieldsH5::mark_complete() { set_attribute("status", std::string("complete")); }
 
 void FieldsH5::set_attribute(const std::string& name, double value) {
   try {

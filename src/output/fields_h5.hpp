@@ -65,8 +65,8 @@ public:
   static std::vector<std::string> dataset_names();
 
 private:
-  void create_static(const std::string& name, std::span<const double> values,
-                     const char* units, const char* description);
+  void create_static(const std::string& name, std::span<const double> values, const char* units,
+                     const char* description);
   H5::DataSet create_series(const std::string& name, std::size_t width, const char* units,
                             const char* description);
   void append_row(H5::DataSet& ds, const std::string& name, std::span<const double> row);

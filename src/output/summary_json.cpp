@@ -28,8 +28,7 @@ void write_text_file(const std::filesystem::path& path, const std::string& text)
 
 void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& j) {
   // Serialize first: a dump failure then leaves no file at all.
-  const std::string text =
-      j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   const auto tmp = temp_path_for(path);
   try {
     write_text_file(tmp, text);
@@ -37,8 +36,7 @@ void write_json_atomically(const std::filesystem::path& path, const nlohmann::js
   } catch (const std::exception& e) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error(
-        fmt::format("cannot write summary '{}': {}", path.string(), e.what()));
+    throw std::runtime_error(fmt::format("cannot write summary '{}': {}", path.string(), e.what()));
   }
 }
 

@@ -16,20 +16,20 @@ using cplx = std::complex<double>;
 constexpr cplx I{0.0, 1.0};
 
 void check_params(const LinearBeam& p) {
-  if (!(p.m_star > 0) || !(p.K_star > 0) || !(p.beta > 0) || !(p.alpha >= 0) ||
-      !(p.omega0 >= 0))
+  if (!(p.m_star > 0) || !(p.K_star > 0) || !(p.beta > 0) || !(p.alpha >= 0) || !(p.omega0 >= 0))
     throw std::invalid_argument(
         "analytic::LinearBeam: need m_star > 0, K_star > 0, alpha >= 0, beta > 0, "
-        "omega0 >= 0; got m_star = " + std::to_string(p.m_star) +
-        ", K_star = " + std::to_string(p.K_star) + ", alpha = " + std::to_string(p.alpha) +
-        ", beta = " + std::to_string(p.beta) + ", omega0 = " + std::to_string(p.omega0));
+        "omega0 >= 0; got m_star = " +
+        std::to_string(p.m_star) + ", K_star = " + std::to_string(p.K_star) +
+        ", alpha = " + std::to_string(p.alpha) + ", beta = " + std::to_string(p.beta) +
+        ", omega0 = " + std::to_string(p.omega0));
 }
 
 void check_omega(double omega, bool zero_allowed) {
   if (!(omega > 0 || (zero_allowed && omega == 0)))
     throw std::invalid_argument("analytic: heave frequency omega must be " +
-                                std::string(zero_allowed ? ">= 0" : "> 0") +
-                                ", got " + std::to_string(omega));
+                                std::string(zero_allowed ? ">= 0" : "> 0") + ", got " +
+                                std::to_string(omega));
 }
 
 /// The circuit's impedance-like denominator beta (omega0^2 - omega^2) + i omega,
@@ -47,10 +47,7 @@ Eigen::Vector4cd heave_coefficients(cplx k) {
   const cplx c1 = std::cos(k), s1 = std::sin(k);
   Eigen::Matrix4cd M;
   // rows: Y(0) = 1, Y'(0)/k = 0, Y''(1)/k^2 = 0, Y'''(1)/k^3 = 0
-  M << 1.0, 0.0, 1.0, E,
-       0.0, 1.0, -1.0, E,
-       -c1, -s1, E, 1.0,
-       s1, -c1, -E, 1.0;
+  M << 1.0, 0.0, 1.0, E, 0.0, 1.0, -1.0, E, -c1, -s1, E, 1.0, s1, -c1, -E, 1.0;
   Eigen::Vector4cd rhs(1.0, 0.0, 0.0, 0.0);
   return M.fullPivLu().solve(rhs);
 }
@@ -60,8 +57,7 @@ Eigen::Vector4cd heave_coefficients(cplx k) {
 cplx circuit_transfer(const LinearBeam& p, double omega) {
   check_params(p);
   check_omega(omega, false);
-  return p.alpha * std::sqrt(p.K_star) * p.beta * omega * omega /
-         circuit_denominator(p, omega);
+  return p.alpha * std::sqrt(p.K_star) * p.beta * omega * omega / circuit_denominator(p, omega);
 }
 
 cplx effective_stiffness(const LinearBeam& p, double omega) {
@@ -124,20 +120,17 @@ HarmonicShape heave_shape(const LinearBeam& p, double omega, double s) {
   return shape_at(solve_heave(p, omega), s);
 }
 
-cplx heave_tip_transfer(const LinearBeam& p, double omega) {
-  return heave_shape(p, omega, 1.0).Y;
-}
+cplx heave_tip_transfer(const LinearBeam& p, double omega) { return heave_shape(p, omega, 1.0).Y; }
 
 double heave_mean_resistor_power(const LinearBeam& p, double omega) {
   const HeaveSolution h = solve_heave(p, omega);
   if (omega == 0) return 0.0;
   // Composite 5-point Gauss–Legendre: |V|^2 is smooth and oscillates ~ Re(k)/pi times
   // over [0,1]; panels of width <= 1/(4 + 2|k|) keep the rule exact to round-off.
-  static constexpr double x[5] = {0.0, -0.5384693101056831, 0.5384693101056831,
-                                  -0.9061798459386640, 0.9061798459386640};
-  static constexpr double w[5] = {0.5688888888888889, 0.4786286704993665,
-                                  0.4786286704993665, 0.2369268850561891,
-                                  0.2369268850561891};
+  static constexpr double x[5] = {0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
+                                  0.9061798459386640};
+  static constexpr double w[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
+                                  0.2369268850561891, 0.2369268850561891};
   const int panels = 4 + 2 * static_cast<int>(std::ceil(std::abs(h.k)));
   const double width = 1.0 / panels;
   double sum = 0.0;
@@ -153,8 +146,7 @@ double central_difference_lambda(int n_segments, int mode) {
   if (n_segments < 1 || mode < 1 || mode >= n_segments)
     throw std::invalid_argument("analytic::central_difference_lambda: need n_segments >= 1 "
                                 "and 1 <= mode < n_segments, got n_segments = " +
-                                std::to_string(n_segments) + ", mode = " +
-                                std::to_string(mode));
+                                std::to_string(n_segments) + ", mode = " + std::to_string(mode));
   const double N = n_segments;
   const double h = std::sin(mode * std::numbers::pi / (2.0 * N));
   return 4.0 * N * N * h * h;
@@ -192,13 +184,12 @@ double condition_number(const Eigen::MatrixXcd& V) {
 
 } // namespace
 
-PinnedMode::PinnedMode(const LinearBeam& p, double a, double lambda)
-    : p_(p), lambda_(lambda) {
+PinnedMode::PinnedMode(const LinearBeam& p, double a, double lambda) : p_(p), lambda_(lambda) {
   check_params(p);
   if (!(lambda > 0) || !std::isfinite(a))
     throw std::invalid_argument("analytic::PinnedMode: need lambda > 0 and a finite, got "
-                                "lambda = " + std::to_string(lambda) +
-                                ", a = " + std::to_string(a));
+                                "lambda = " +
+                                std::to_string(lambda) + ", a = " + std::to_string(a));
   A_ = pinned_system_matrix(p, lambda);
   z0_ = Eigen::VectorXd::Zero(A_.rows());
   z0_[0] = a;
@@ -214,7 +205,8 @@ PinnedMode::PinnedMode(const LinearBeam& p, double a, double lambda)
 Eigen::VectorXd PinnedMode::evaluate(double t) const {
   if (!use_eigen_) return (A_ * t).exp() * z0_;
   Eigen::VectorXcd w = coefficients_;
-  for (Eigen::Index j = 0; j < w.size(); ++j) w[j] *= std::exp(eigenvalues_[j] * t);
+  for (Eigen::Index j = 0; j < w.size(); ++j)
+    w[j] *= std::exp(eigenvalues_[j] * t);
   // complex-conjugate pairs make the sum real; drop the round-off imaginary part
   return (eigenvectors_ * w).real();
 }
@@ -231,9 +223,8 @@ ModalState PinnedMode::state(double t) const {
 double PinnedMode::energy(double t) const {
   const ModalState z = state(t);
   const double w0 = p_.omega0;
-  return z.y_t * z.y_t / (2.0 * p_.m_star) +
-         p_.K_star * lambda_ * lambda_ * z.y * z.y / 2.0 + z.v * z.v / 2.0 +
-         w0 * w0 * z.phi * z.phi / 2.0;
+  return z.y_t * z.y_t / (2.0 * p_.m_star) + p_.K_star * lambda_ * lambda_ * z.y * z.y / 2.0 +
+         z.v * z.v / 2.0 + w0 * w0 * z.phi * z.phi / 2.0;
 }
 
 std::vector<cplx> PinnedMode::frequencies() const {

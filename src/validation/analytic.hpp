@@ -54,11 +54,11 @@ std::complex<double> heave_kappa(const LinearBeam& p, double omega);
 /// Complex amplitudes at one point s of the harmonic state, per unit heave amplitude A.
 /// Time signals: y = A Im[Y e^{i omega t}], likewise y_s, y_ss, v, phi.
 struct HarmonicShape {
-  std::complex<double> Y;    ///< deflection
-  std::complex<double> Y_s;  ///< slope dY/ds
-  std::complex<double> Y_ss; ///< curvature d2Y/ds2
-  std::complex<double> V;    ///< voltage, V = H Y''
-  std::complex<double> Phi;  ///< flux, Phi = V / (i omega) (0 at omega = 0)
+  std::complex<double> Y;     ///< deflection
+  std::complex<double> Y_s;   ///< slope dY/ds
+  std::complex<double> Y_ss;  ///< curvature d2Y/ds2
+  std::complex<double> V;     ///< voltage, V = H Y''
+  std::complex<double> Phi;   ///< flux, Phi = V / (i omega) (0 at omega = 0)
   std::complex<double> Y_sss; ///< d3Y/ds3; the shear force is M_s = K_eff Y'''
 };
 
