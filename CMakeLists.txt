@@ -50,6 +50,7 @@ add_library(piezoflag_core
   src/output/fields_h5.cpp
   src/analysis/time_series.cpp
   src/validation/analytic.cpp
+  src/validation/cases.cpp
   src/bench/bench_structure.cpp)
 target_include_directories(piezoflag_core PUBLIC include src)
 target_link_libraries(piezoflag_core PUBLIC

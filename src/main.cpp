@@ -9,8 +9,24 @@
 #include "config.hpp"
 #include "piezoflag/errors.hpp"
 #include "run_driver.hpp"
+#include "validation/cases.hpp"
 
 using namespace piezoflag;
+
+namespace {
+
+/// The comparison table of one validation case; returns the exit status.
+int print_validation(const validation::Report& rep) {
+  fmt::print("validate {}: {}\n\n{:<32} {:>12} {:>12} {:>10} {:>10}  result\n", rep.name,
+             rep.description, "quantity", "measured", "reference", "error", "tolerance");
+  for (const auto& r : rep.rows)
+    fmt::print("{:<32} {:>12.5g} {:>12.5g} {:>10.3g} {:>10.3g}  {}\n", r.quantity, r.measured,
+               r.reference, r.error, r.tolerance, r.pass() ? "PASS" : "FAIL");
+  fmt::print("\n{}\n", rep.pass() ? "PASS" : "FAIL");
+  return rep.pass() ? 0 : 1;
+}
+
+} // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"piezoflag: piezoelectric flag energy harvesters (structure, circuit, flow)"};
@@ -24,6 +40,21 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "run directory (default: [run] out)");
   run->add_option("--set", overrides, "override a key: section.key=value (repeatable)");
   run->add_flag("-q,--quiet", quiet, "no progress lines on stderr");
+
+  std::string vname;
+  auto* validate =
+      app.add_subcommand("validate", "named validation cases: table, PASS/FAIL, exit 1 on FAIL");
+  validate
+      ->add_option(
+          "name", vname,
+          "one of: " +
+              [] {
+                std::string s;
+                for (const auto& n : validation::validation_names())
+                  s += (s.empty() ? "" : ", ") + n;
+                return s;
+              }())
+      ->required();
 
   auto* bench = app.add_subcommand("bench", "benchmarks that print measured ratios");
   bench->require_subcommand(1);
@@ -55,6 +86,7 @@ int main(int argc, char** argv) {
       return rc;
     }
     if (*bstruct) return bench_structure(bopt);
+    if (*validate) return print_validation(validation::run_validation(vname));
   } catch (const InputError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;

@@ -7,81 +7,14 @@
 #include <numbers>
 
 #include "analysis/time_series.hpp"
-#include "validation_support.hpp"
+#include "validation/cases.hpp"
 
 using namespace piezoflag;
-using namespace piezoflag::testing;
+using namespace piezoflag::validation;
 
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-/// Paper A.2.2: pinned–pinned beam released from y = a sin(pi s).
-Params pinned_case(int n, double t_end, double rtol) {
-  Params p;
-  p.run.t_end = t_end;
-  p.run.sample_dt = 0.01;
-  p.flag.n_segments = n;
-  p.flag.ends = Ends::PinnedPinned;
-  p.flag.initial = {ShapeKind::Sine, 1e-3, 0.0};
-  p.circuit = {0.3, 1.0, 10.0};
-  p.solver.rtol = rtol;
-  p.solver.atol = 1e-3 * rtol; // y ~ 1e-3
-  return p;
-}
-
-struct ModalError {
-  double y = 0, v = 0; ///< max error of y_mid over a, of v_mid over max |v_exact|
-};
-
-ModalError pinned_error(const RunOutput& out, const Params& p, double lambda) {
-  const analytic::PinnedMode exact(linear_beam(p), p.flag.initial.amplitude, lambda);
-  ModalError e;
-  double vmax = 0.0;
-  for (const Sample& s : out.samples) {
-    e.y = std::max(e.y, std::abs(s.mid_y - exact.y_amp(s.t)));
-    e.v = std::max(e.v, std::abs(s.mid_v - exact.v_amp(s.t)));
-    vmax = std::max(vmax, std::abs(exact.v_amp(s.t)));
-  }
-  e.y /= p.flag.initial.amplitude;
-  e.v /= vmax;
-  return e;
-}
-
-/// Paper A.2.1: cantilever (regular: clamp at s = 0) with a heaving clamp.
-Params heave_case(double omega, double omega0, int n = 100) {
-  Params p;
-  p.flag.n_segments = n;
-  p.flag.ends = Ends::ClampedFree;
-  p.flag.orientation = Orientation::Regular;
-  p.flag.heave = {1e-3, omega};
-  p.circuit = {0.3, 1.0, omega0};
-  const double period = 2 * kPi / omega;
-  p.run.t_end = std::max(6.0, 4 * period);
-  p.run.sample_dt = period / 64;
-  p.solver.rtol = 1e-5;
-  p.solver.atol = 1e-9;
-  return p;
-}
-
-/// |y_tip|/A measured from a run started in the exact harmonic state (see "forced_heave"),
-/// and the exact value; the run must complete.
-struct Amplification {
-  double measured = 0, exact = 0, constraint = 0;
-};
-Amplification heave_amplification(const Params& p) {
-  const InitialState st = harmonic_heave_state(p);
-  const RunOutput out = simulate(p, &st);
-  REQUIRE(out.status == "complete");
-  const double w = p.flag.heave.omega, period = 2 * kPi / w;
-  const double t1 = out.samples.back().t;
-  const double t0 = t1 - std::floor((t1 - 1.0) / period) * period; // whole periods
-  Amplification a;
-  a.measured = harmonic_amplitude(out, w, t0, t1, &Sample::tip_y) / p.flag.heave.amplitude;
-  a.exact = std::abs(analytic::heave_tip_transfer(linear_beam(p), w));
-  a.constraint = max_constraint_error(out);
-  return a;
-}
 
 double observed_order(double e_coarse, double e_fine, double ratio) {
   return std::log(e_coarse / e_fine) / std::log(ratio);
@@ -155,6 +88,7 @@ TEST_SUITE("forced_heave") {
   void check_amplification(double omega, double omega0) {
     const Params p = heave_case(omega, omega0);
     const Amplification a = heave_amplification(p);
+    REQUIRE(a.status == "complete");
     INFO("omega " << omega << ", omega0 " << omega0 << ": measured " << a.measured << ", exact "
                   << a.exact);
     CHECK(a.measured == doctest::Approx(a.exact).epsilon(0.02).scale(0));
@@ -179,6 +113,7 @@ TEST_SUITE("forced_heave") {
     Params p = heave_case(10.0, 0.0);
     p.flag.orientation = Orientation::Inverted;
     const Amplification a = heave_amplification(p);
+    REQUIRE(a.status == "complete");
     CHECK(a.measured == doctest::Approx(a.exact).epsilon(0.02).scale(0));
   }
 }
@@ -411,6 +346,8 @@ TEST_SUITE("slow") {
         p.solver.rtol = 1e-7;
         p.solver.atol = 1e-11;
         const Amplification a = heave_amplification(p);
+        REQUIRE(a.status == "complete");
+        REQUIRE(a.status == "complete");
         INFO("omega " << w << ", omega0 " << w0 << ": measured " << a.measured << ", exact "
                       << a.exact);
         CHECK(a.measured == doctest::Approx(a.exact).epsilon(0.01).scale(0));

@@ -36,6 +36,11 @@ expect_input_error bad_method "fixed_step" "$base" --set solver.method=rk4
 expect_input_error bad_model "fluid.model" "$base" --set fluid.model=potential
 expect_input_error missing_file "cannot open case file" "$work/nope.toml"
 
+"$exe" validate no-such-case >/dev/null 2>"$work/stderr"
+rc=$?
+if [ $rc -eq 2 ] && grep -qF "pinned-pinned" "$work/stderr"; then echo "ok   validate_unknown: $(cat "$work/stderr")"
+else echo "FAIL validate_unknown: exit $rc"; fails=$((fails + 1)); fi
+
 # A run that fails mid-way keeps what it wrote and says it is partial.
 out="$work/partial"
 "$exe" run "$base" --out "$out" -q --set solver.max_steps=300 >/dev/null 2>"$work/stderr"
@@ -59,5 +64,5 @@ else
   echo "FAIL complete run"; cat "$work/stderr"; fails=$((fails + 1))
 fi
 
-echo "$((11 - fails)) passed, $fails failed"
+echo "$((12 - fails)) passed, $fails failed"
 [ $fails -eq 0 ]

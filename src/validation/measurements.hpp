@@ -1,5 +1,7 @@
 #pragma once
-// Shared helpers of the validation tests: cases, exact initial states, measurements.
+/// \file measurements.hpp
+/// Measurements shared by the validation tests and `piezoflag validate`: energy-balance
+/// defect, constraint error, harmonic amplitude, and the exact forced-heave initial state.
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -11,7 +13,7 @@
 #include "run_driver.hpp"
 #include "validation/analytic.hpp"
 
-namespace piezoflag::testing {
+namespace piezoflag::validation {
 
 inline analytic::LinearBeam linear_beam(const Params& p) {
   return {p.flag.mass_ratio, p.flag.stiffness, p.circuit.alpha, p.circuit.beta, p.circuit.omega0};
@@ -89,4 +91,4 @@ inline InitialState harmonic_heave_state(const Params& p) {
   return st;
 }
 
-} // namespace piezoflag::testing
+} // namespace piezoflag::validation
