@@ -217,7 +217,6 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
 
 void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, int col_v,
                                double v_scale, int col_sigma, int col_q, SparsePattern& Jm) const {
-  const double scale = 1.0;
   const double eta = flag_.damping;
   const BeamLayout& L = layout_;
   const double ak = circuit_.alpha * sqrtK();
@@ -231,7 +230,7 @@ void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, i
     for (int m1 = 0; m1 < 3; ++m1) {
       const int p = c.stencil[m1];
       if (p < 0) continue;
-      const double rs = scale / node_weight(p); // row scale of "-F/w"
+      const double rs = 1.0 / node_weight(p); // rows hold -F/w
       for (int a = 0; a < 2; ++a) {
         const int fp = dof_[2 * p + a];
         if (fp < 0) continue;
@@ -270,7 +269,7 @@ void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, i
   }
   // Tension: F_j += sigma_j t_j, F_{j+1} -= sigma_j t_j, with t_j = (X_{j+1} - X_j)/ds.
   for (int p = 0; p <= n_; ++p) {
-    const double rs = scale / node_weight(p);
+    const double rs = 1.0 / node_weight(p);
     for (int a = 0; a < 2; ++a) {
       const int fp = dof_[2 * p + a];
       if (fp < 0) continue;
