@@ -184,18 +184,6 @@ void IdaIntegrator::error_cb(int code, const char* function, const char* msg) {
   if (code < 0) last_error_ = fmt::format("{}: {}", function, msg);
 }
 
-std::vector<double> IdaIntegrator::weighted_local_errors() const {
-  const long n = beam_.layout().size;
-  sun::Context ctx;
-  sun::Vector e = sun::make_vector(n, ctx), w = sun::make_vector(n, ctx);
-  std::vector<double> out(n, 0.0);
-  if (IDAGetEstLocalErrors(mem_.get(), e.get()) < 0 || IDAGetErrWeights(mem_.get(), w.get()) < 0)
-    return out;
-  for (long i = 0; i < n; ++i)
-    out[i] = NV_Ith_S(e.get(), i) * NV_Ith_S(w.get(), i);
-  return out;
-}
-
 SolverStats IdaIntegrator::stats() const {
   SolverStats s;
   if (!mem_) return s;

@@ -27,9 +27,6 @@ public:
   double w_damp() const override { return w_d_; }
   SolverStats stats() const override;
   std::string name() const override { return "ida"; }
-  /// Local error estimate times error weight per component of the last step (which
-  /// unknowns limit the step size); for diagnostics.
-  std::vector<double> weighted_local_errors() const;
 
   // C callbacks (public so the trampolines can reach them; not for users).
   int residual_cb(double t, N_Vector y, N_Vector yp, N_Vector r);
