@@ -59,7 +59,6 @@ target_link_libraries(piezoflag_structure PUBLIC
 
 # --- fluid: fluid models behind FluidModel (knows nothing of piezoelectricity)
 add_library(piezoflag_fluid
-  fluid/none.cpp
   fluid/fluid_factory.cpp
   fluid/grid.cpp
   fluid/operator1d.cpp
@@ -73,12 +72,17 @@ target_link_libraries(piezoflag_fluid PUBLIC fmt::fmt Eigen3::Eigen OpenMP::Open
 # --- src: configuration, driver, output, analysis, validation references --
 add_library(piezoflag_core
   src/config.cpp
-  src/run_driver.cpp
-  src/flow_driver.cpp
+  src/case_checks.cpp
+  src/drivers/structure_driver.cpp
+  src/drivers/flow_driver.cpp
+  src/drivers/fsi_driver.cpp
+  src/drivers/run_case.cpp
+  src/drivers/run_directory.cpp
   src/coupling/feedback_forcing.cpp
-  src/coupling/fsi_driver.cpp
+  src/coupling/coupled_system.cpp
   src/coupling/checkpoint.cpp
-  src/run_directory.cpp
+  src/output/checkpoint_h5.cpp
+  src/output/run_summary.cpp
   src/output/timeseries_csv.cpp
   src/output/summary_json.cpp
   src/output/fields_h5.cpp

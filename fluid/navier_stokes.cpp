@@ -844,10 +844,3 @@ std::array<double, 2> NavierStokes::force_integral() const {
 
 } // namespace piezoflag::fluid
 
-namespace piezoflag {
-std::unique_ptr<FlowSolver> make_flow_solver(const FluidParams& p) {
-  if (p.model != "navier_stokes")
-    throw InputError(fmt::format("fluid.model = \"{}\" has no grid flow solver", p.model));
-  return std::make_unique<fluid::NavierStokes>(p.ns);
-}
-} // namespace piezoflag

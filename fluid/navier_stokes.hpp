@@ -18,7 +18,7 @@
 
 #include "grid.hpp"
 #include "operator1d.hpp"
-#include "piezoflag/flow_solver.hpp"
+#include "piezoflag/fluid_model.hpp"
 #include "separable_solver.hpp"
 
 namespace piezoflag::fluid {
@@ -58,7 +58,7 @@ struct IbStencil {
   std::array<double, 4> w{};
 };
 
-class NavierStokes final : public FlowSolver {
+class NavierStokes final : public FluidModel {
 public:
   explicit NavierStokes(const NavierStokesParams& p);
 
@@ -71,6 +71,7 @@ public:
   double max_change() const override { return diag_.max_change; }
   FlowTimings timings() const override { return timings_; }
   FlowGridInfo grid() const override;
+  std::string name() const override { return "navier_stokes"; }
   std::string linear_solver() const override { return to_string(p_.linear_solver); }
   bool pressure_mirrored() const override { return solve_p_ && solve_p_->mirrored(); }
 

@@ -14,7 +14,7 @@
 
 #include "config.hpp"
 #include "piezoflag/errors.hpp"
-#include "run_driver.hpp"
+#include "drivers/run_case.hpp"
 
 namespace piezoflag {
 

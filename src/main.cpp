@@ -11,9 +11,8 @@
 #include "bench/bench_structure.hpp"
 #include "config.hpp"
 #include "piezoflag/errors.hpp"
-#include "coupling/fsi_driver.hpp"
 #include "design_command.hpp"
-#include "run_driver.hpp"
+#include "drivers/run_case.hpp"
 #include "sweep/sweep_runner.hpp"
 #include "validation/cases.hpp"
 #include "validation/fluid_cases.hpp"
@@ -235,7 +234,7 @@ int main(int argc, char** argv) {
                                        o));
         t_end = std::stod(o.substr(10));
       }
-      const int rc = restart_fsi_case(restart_dir, !quiet, t_end, stop_at);
+      const int rc = restart_case(restart_dir, !quiet, t_end, stop_at);
       analyze_after_run(restart_dir, quiet);
       const auto summary = std::filesystem::path(restart_dir) / "summary.json";
       std::ifstream in(summary);
@@ -246,10 +245,7 @@ int main(int argc, char** argv) {
       if (case_file.empty()) throw InputError("run: give a case file, or --restart DIR");
       Params p = load_case(case_file, overrides);
       if (!out_dir.empty()) p.run.out = out_dir;
-      if (stop_at >= 0 && !is_fsi_case(p))
-        throw InputError("--stop-at applies to flow-structure runs (they write checkpoints)");
-      const int rc = is_fsi_case(p) ? run_fsi_case(p, p.run.out, !quiet, stop_at)
-                                    : run_case(p, p.run.out, !quiet);
+      const int rc = run_case(p, p.run.out, !quiet, stop_at);
       if (p.has_flag) analyze_after_run(p.run.out, quiet);
       const auto summary = std::filesystem::path(p.run.out) / "summary.json";
       std::ifstream in(summary);

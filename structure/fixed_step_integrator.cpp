@@ -17,15 +17,23 @@ FixedStepIntegrator::FixedStepIntegrator(const Beam& beam, const SolverParams& p
   dt_ = p.dt;
 }
 
-void FixedStepIntegrator::initialize(double t0, const std::vector<double>& y0,
-                                     const std::vector<double>& yp0) {
+void FixedStepIntegrator::set_state(double t0, const std::vector<double>& y0,
+                                    const std::vector<double>& yp0) {
   const BeamLayout& L = beam_.layout();
   t_ = t_out_ = t0;
   y_ = y_prev_ = y_out_ = y0;
+  yp_start_ = yp0;
+  stepped_since_start_ = false;
   // Second-order start: X^{-1} = X^0 - dt V^0 + dt^2/2 A^0.
   x_old_.resize(L.n_free);
   for (int f = 0; f < L.n_free; ++f)
     x_old_[f] = y0[L.x + f] - dt_ * y0[L.v + f] + 0.5 * dt_ * dt_ * yp0[L.v + f];
+}
+
+void FixedStepIntegrator::initialize(double t0, const std::vector<double>& y0,
+                                     const std::vector<double>& yp0) {
+  const BeamLayout& L = beam_.layout();
+  set_state(t0, y0, yp0);
   w_in_ = w_r_ = w_in_prev_ = w_r_prev_ = w_in_out_ = w_r_out_ = 0.0;
   w_d_ = w_d_prev_ = w_d_out_ = 0.0;
   y_work_.assign(L.size, 0.0);
@@ -47,6 +55,37 @@ void FixedStepIntegrator::initialize(double t0, const std::vector<double>& y0,
   ls_ =
       sun::LinearSolver(sun::not_null(SUNLinSol_KLU(rhs_.get(), A_.get(), ctx_), "SUNLinSol_KLU"));
   if (SUNLinSolInitialize(ls_.get()) != 0) throw std::runtime_error("KLU initialization failed");
+}
+
+void FixedStepIntegrator::restart(double t, const std::vector<double>& y,
+                                  const std::vector<double>& yp, double w_in, double w_r,
+                                  double w_damp, const SolverStats& before) {
+  if (!ls_) {
+    initialize(t, y, yp);
+  } else {
+    dt_ = p_.dt;
+    set_state(t, y, yp);
+  }
+  w_in_ = w_in_prev_ = w_in_out_ = w_in;
+  w_r_ = w_r_prev_ = w_r_out_ = w_r;
+  w_d_ = w_d_prev_ = w_d_out_ = w_damp;
+  stats_ = before;
+}
+
+std::vector<double> FixedStepIntegrator::state_derivative() const {
+  if (!stepped_since_start_) return yp_start_;
+  std::vector<double> yp(y_.size());
+  for (std::size_t i = 0; i < y_.size(); ++i)
+    yp[i] = (y_[i] - y_prev_[i]) / dt_;
+  return yp;
+}
+
+void FixedStepIntegrator::change_step(double h) {
+  const BeamLayout& L = beam_.layout();
+  const double r = h / dt_;
+  for (int f = 0; f < L.n_free; ++f)
+    x_old_[f] = y_[L.x + f] - r * (y_[L.x + f] - x_old_[f]);
+  dt_ = h;
 }
 
 void FixedStepIntegrator::expand(const std::vector<double>& z, std::vector<double>& y) const {
@@ -173,10 +212,16 @@ void FixedStepIntegrator::step() {
   w_d_ += dt_ * beam_.damping_power(kin_);
   y_ = std::move(y_new);
   t_ += dt_;
+  stepped_since_start_ = true;
   ++stats_.steps;
 }
 
 void FixedStepIntegrator::advance_to(double t) {
+  if (stop_at_targets_ && t > t_) {
+    const double n = std::ceil((t - t_) / p_.dt - 1e-9);
+    const double h = (t - t_) / std::max(1.0, n);
+    if (h != dt_) change_step(h);
+  }
   const double eps = 1e-9 * dt_;
   while (t_ < t - eps) {
     if (stats_.steps >= p_.max_steps)

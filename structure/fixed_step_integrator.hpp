@@ -21,9 +21,18 @@ public:
 
   void initialize(double t0, const std::vector<double>& y0,
                   const std::vector<double>& yp0) override;
+  void restart(double t, const std::vector<double>& y, const std::vector<double>& yp,
+               double w_in, double w_r, double w_damp, const SolverStats& before) override;
+  /// The backward difference of the last step (the scheme's own velocity), or the y' of
+  /// the last (re)start before any step.
+  std::vector<double> state_derivative() const override;
   void advance_to(double t) override;
-  /// Its steps land on multiples of solver.dt, so targets between them are interpolated.
-  void set_stop_at_targets(bool) override {}
+  /// Off (the default): steps of solver.dt from the start, targets between them are
+  /// interpolated. On (the fluid coupling): each advance_to takes the fewest equal steps
+  /// of at most solver.dt that land on the target; when that changes the step, the
+  /// history X^{n-1} is moved along the last step's chord to the new step (first order,
+  /// as the scheme).
+  void set_stop_at_targets(bool on) override { stop_at_targets_ = on; }
   double time() const override { return t_out_; }
   const std::vector<double>& state() const override { return y_out_; }
   double w_in() const override { return w_in_out_; }
@@ -33,6 +42,10 @@ public:
   std::string name() const override { return "fixed_step"; }
 
 private:
+  /// Puts the scheme at (t, y, y') with a second-order start of its history.
+  void set_state(double t, const std::vector<double>& y0, const std::vector<double>& yp0);
+  /// Changes the step to h, moving X^{n-1} along the chord X^n - X^{n-1}.
+  void change_step(double h);
   void step();
   /// Residual and (optionally) Jacobian of one step's system in z = [X_free, sigma, Q].
   void system(const std::vector<double>& z, std::vector<double>& r, bool with_jacobian);
@@ -56,6 +69,9 @@ private:
   // Output at the requested time (linear interpolation between the bracketing steps).
   double t_out_ = 0, w_in_out_ = 0, w_r_out_ = 0, w_d_out_ = 0;
   std::vector<double> y_out_;
+  std::vector<double> yp_start_; ///< y' of the last (re)start, until the first step
+  bool stepped_since_start_ = false;
+  bool stop_at_targets_ = false;
   SolverStats stats_;
 };
 

@@ -22,12 +22,9 @@ public:
   void advance_to(double t) override;
   void set_stop_at_targets(bool on) override { stop_at_targets_ = on; }
   /// y' at time() (IDA's own, from the last solve).
-  std::vector<double> state_derivative() const;
-  /// Starts afresh at (t, y, y') with the cumulative works and step counts carried on:
-  /// what a checkpoint stores, so that a run restarted from one and a run that passes
-  /// it (and restarts here too) continue identically.
+  std::vector<double> state_derivative() const override;
   void restart(double t, const std::vector<double>& y, const std::vector<double>& yp,
-               double w_in, double w_r, double w_damp, const SolverStats& before);
+               double w_in, double w_r, double w_damp, const SolverStats& before) override;
   double time() const override { return t_; }
   const std::vector<double>& state() const override { return y_out_; }
   double w_in() const override { return w_in_; }

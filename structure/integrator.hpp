@@ -19,11 +19,20 @@ public:
   /// Start at t0 from a consistent state (see Beam::consistent_state).
   virtual void initialize(double t0, const std::vector<double>& y0,
                           const std::vector<double>& yp0) = 0;
+  /// Starts afresh at (t, y, y') with the cumulative works and step counts carried on (the
+  /// history of a multistep method is dropped). The coupling restarts at a fluid step's
+  /// start for each pass of its force iteration, and at every checkpoint, so that a run
+  /// restarted from a checkpoint and one that passes it continue identically.
+  virtual void restart(double t, const std::vector<double>& y, const std::vector<double>& yp,
+                       double w_in, double w_r, double w_damp, const SolverStats& before) = 0;
+  /// y' at time(), consistent with state() (what restart needs to continue from it).
+  virtual std::vector<double> state_derivative() const = 0;
   /// Advance so that state() is the solution at exactly t (>= time()).
   /// Throws SolverError (with the time) if the integrator gives up.
   virtual void advance_to(double t) = 0;
   /// Make every advance_to stop at its target instead of stepping past it and
-  /// interpolating back: needed when the load changes between calls (the fluid coupling).
+  /// interpolating back: needed when the load changes between calls (the fluid coupling),
+  /// since a step past the target would see a load that is not yet known.
   virtual void set_stop_at_targets(bool on) = 0;
   virtual double time() const = 0;
   /// DAE vector (Beam layout) at time().

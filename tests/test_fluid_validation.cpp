@@ -7,8 +7,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "flow_driver.hpp"
-#include "run_driver.hpp"
+#include "drivers/flow_driver.hpp"
+#include "drivers/run_case.hpp"
 #include "validation/fluid_cases.hpp"
 
 using namespace piezoflag;
@@ -123,7 +123,7 @@ TEST_SUITE("fluid_freestream") {
     fp.ns.re = 200;
     fp.ns.x = GridAxisParams{{-4, 12}, 220, {-2, 2}, 0.04};
     fp.ns.y = GridAxisParams{{-5, 5}, 130, {-1.5, 1.5}, 0.04};
-    auto f = make_flow_solver(fp);
+    auto f = make_fluid_model(fp);
     const double a = 0.1, rc = 0.5;
     f->set_velocity([&](double x, double y) {
       const double r = std::hypot(x, y);

@@ -12,9 +12,10 @@
 
 #include "config.hpp"
 #include "coupling/feedback_forcing.hpp"
-#include "coupling/fsi_driver.hpp"
+#include "drivers/fsi_driver.hpp"
+#include "drivers/run_case.hpp"
 #include "piezoflag/errors.hpp"
-#include "piezoflag/flow_solver.hpp"
+#include "piezoflag/fluid_model.hpp"
 #include "validation/fsi_cases.hpp"
 
 using namespace piezoflag;
@@ -78,7 +79,7 @@ spacing = 0.02
 
 TEST_SUITE("fsi_unit") {
   TEST_CASE("the kernel response: diagonal (3/8)^2 w / h^2 anywhere, symmetric Gram, zero far") {
-    auto flow = make_flow_solver(small_stream());
+    auto flow = make_fluid_model(small_stream());
     // Peskin's 4-point kernel has sum_j phi(r - j)^2 = 3/8 for every shift r, so the
     // diagonal is known exactly wherever the point sits.
     const std::vector<double> x{0.013, 0.04, 1.37, 1.0}, y{-0.2, -0.19, 0.31, -0.9};
@@ -102,7 +103,7 @@ TEST_SUITE("fsi_unit") {
     // Its model leaves out the projection, which gives back part of an impulsive start's
     // slip: the integral term removes that over the next steps.
     for (double b : {-10.0, -1e3, -1e5}) {
-      auto flow = make_flow_solver(small_stream());
+      auto flow = make_fluid_model(small_stream());
       const IbPoints p = ring(0.25, 32);
       FeedbackForcing ff(100 * b, b, p.size(), true);
       std::vector<double> slips;
@@ -164,7 +165,7 @@ iteration_tol = 1e-5
                          doctest::Contains("needs fluid.model"), InputError);
   }
 
-  TEST_CASE("geometry checks: outside the uniform block, overlapping, too long, fixed_step") {
+  TEST_CASE("geometry checks: outside the uniform block, overlapping, too long") {
     const Params p = parse_case(kFlagCase, "case.toml");
     CHECK_NOTHROW(check_fsi_geometry(p));
     CHECK_THROWS_WITH_AS(check_fsi_geometry(parse_case(kFlagCase, "c", {"flag.position=[1.8, 0]"})),
@@ -177,8 +178,8 @@ iteration_tol = 1e-5
     CHECK_THROWS_WITH_AS(check_fsi_geometry(cyl), doctest::Contains("overlap"), InputError);
     Params small = parse_case(kFlagCase, "c", {"fluid.y.range=[-0.9, 0.9]", "fluid.y.uniform=[-0.8, 0.8]", "fluid.y.cells=90"});
     CHECK_THROWS_WITH_AS(check_fsi_geometry(small), doctest::Contains("too long"), InputError);
-    CHECK_THROWS_WITH_AS(check_fsi_geometry(parse_case(kFlagCase, "c", {"solver.method=\"fixed_step\""})),
-                         doctest::Contains("fixed_step"), InputError);
+    // The fixed-step integrator restarts and lands on fluid steps like IDA: no refusal.
+    CHECK_NOTHROW(check_fsi_geometry(parse_case(kFlagCase, "c", {"solver.method=\"fixed_step\""})));
   }
 }
 
@@ -243,9 +244,9 @@ TEST_SUITE("fsi_flag") {
       const FsiOutput b = run({cfl, "coupling.max_iterations=30"});
       // Every step converged to the default tolerance (1e-3), in a few passes: the fixed
       // point's gain is the inertia of the fluid under the kernel over the flag's, ~h/m*.
-      CHECK(b.unconverged_steps == 0);
+      CHECK(b.cost.unconverged_steps == 0);
       CHECK(b.max_iteration_residual <= 1e-3);
-      const double passes = double(b.iterations) / b.fluid_steps;
+      const double passes = double(b.cost.passes) / b.cost.fluid_steps;
       CHECK(passes >= 1.5);
       CHECK(passes < 4.0);
       // The work balance holds as in the lagged scheme: each pass restarts the works from
@@ -259,7 +260,7 @@ TEST_SUITE("fsi_flag") {
       tips.push_back(tip_at(b, 1.0));
       MESSAGE(std::string(cfl) << ": passes per step " << passes << ", tip at t = 1: " << tips.back());
     }
-    CHECK(lag.iterations == lag.fluid_steps);
+    CHECK(lag.cost.passes == lag.cost.fluid_steps);
     // Halving dt at least halves the change (measured 1.2e-3, then 3.3e-4): the iterated
     // step converges in dt. (The lagged one, at CFL 0.125 here, loses the flag's
     // stability: dt collapses to 2e-4 — README "Immersed boundary".)
@@ -281,7 +282,7 @@ TEST_SUITE("fsi_flag") {
     const Params p = parse_case(kFlagCase, "case.toml", {"coupling.max_slip=1e-9"});
     const FsiOutput out = simulate_fsi(p);
     CHECK(out.status == "partial");
-    CHECK(out.fluid_steps == 1);
+    CHECK(out.cost.fluid_steps == 1);
     CHECK(out.reason.find("diverged at t = ") != std::string::npos);
     CHECK(out.reason.find("flag 1 node ") != std::string::npos);
     CHECK(out.reason.find("coupling.max_slip = 1e-09") != std::string::npos);
@@ -310,7 +311,7 @@ TEST_SUITE("fsi_restart") {
     // here) would be dropped on restart, so at most one checkpoint interval is lost.
     CHECK(run_fsi_case(p, root / "b", false, 0.4) == 3);
     CHECK(fs::exists(root / "b" / "checkpoint.h5"));
-    CHECK(restart_fsi_case(root / "b", false) == 0);
+    CHECK(restart_case(root / "b", false) == 0);
     const auto text = [](const fs::path& f) {
       std::ifstream in(f);
       return std::string(std::istreambuf_iterator<char>(in), {});
@@ -319,7 +320,7 @@ TEST_SUITE("fsi_restart") {
     CHECK(a.size() > 1000);
     CHECK(a == b);
     // A restart needs a checkpoint: a run without one is refused with the reason.
-    CHECK_THROWS_WITH_AS(restart_fsi_case(root / "nowhere", false), doctest::Contains("no such"),
+    CHECK_THROWS_WITH_AS(restart_case(root / "nowhere", false), doctest::Contains("no such"),
                          InputError);
     fs::remove_all(root);
   }

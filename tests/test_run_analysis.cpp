@@ -11,7 +11,7 @@
 #include "analysis/run_analysis.hpp"
 #include "output/run_reader.hpp"
 #include "piezoflag/errors.hpp"
-#include "run_driver.hpp"
+#include "drivers/run_case.hpp"
 #include "validation/analytic.hpp"
 #include "validation/cases.hpp"
 #include "validation/measurements.hpp"

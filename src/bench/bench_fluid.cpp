@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "piezoflag/errors.hpp"
-#include "piezoflag/flow_solver.hpp"
+#include "piezoflag/fluid_model.hpp"
 #include "piezoflag/params.hpp"
 
 namespace piezoflag {
@@ -49,7 +49,7 @@ Timed time_solver(const std::string& name, const FluidBenchOptions& opt) {
   Timed t;
   t.solver = name;
   auto t0 = Clock::now();
-  auto f = make_flow_solver(fp);
+  auto f = make_fluid_model(fp);
   t.setup_s = std::chrono::duration<double>(Clock::now() - t0).count();
   for (int k = 0; k < 3; ++k)
     f->step();

@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "analysis/time_series.hpp"
-#include "coupling/fsi_driver.hpp"
+#include "drivers/fsi_driver.hpp"
 #include "validation/fsi_cases.hpp"
 
 namespace piezoflag {
@@ -30,7 +30,7 @@ Window measure(Params p, const Checkpoint& c, double window, double fixed_dt, do
   p.fluid.ns.cfl = cfl;
   FsiControl ctl;
   ctl.resume = &c;
-  const long steps0 = static_cast<long>(c.at("driver", 8)[3]);
+  const long steps0 = static_cast<long>(c.at("coupling", 5)[0]);
   const double sub0 = c.at("flag0/stats", 6)[0];
   const auto it0 = c.arrays.find("iterations");
   const double passes0 = it0 != c.arrays.end() && !it0->second.empty() ? it0->second[0] : 0.0;
@@ -54,10 +54,10 @@ Window measure(Params p, const Checkpoint& c, double window, double fixed_dt, do
     r.cp = analysis::window_average_rate(t, wr, cross.front(), cross.back());
   }
   const double span = t.back() - c.t;
-  const long steps = out.fluid_steps - steps0;
+  const long steps = out.cost.fluid_steps - steps0;
   r.steps_per_time = steps / span;
   r.substeps = (out.flag_stats.steps - sub0) / std::max<long>(1, steps);
-  r.passes = (out.iterations - passes0) / std::max<long>(1, steps);
+  r.passes = (out.cost.passes - passes0) / std::max<long>(1, steps);
   r.wall_per_time = wall / span;
   return r;
 }

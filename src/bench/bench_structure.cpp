@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "piezoflag/errors.hpp"
-#include "run_driver.hpp"
+#include "drivers/structure_driver.hpp"
 #include "validation/analytic.hpp"
 
 namespace piezoflag {

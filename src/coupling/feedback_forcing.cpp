@@ -13,7 +13,7 @@ FeedbackForcing::FeedbackForcing(double a, double b, std::size_t n, bool fixed_p
 
 /// M = I - c dt R with R(k, l) = G_kl w_l (G symmetric): scaled by W^(1/2) it is the
 /// symmetric positive definite I + |c| dt W^(1/2) G W^(1/2).
-void FeedbackForcing::factor(const FlowSolver& flow, const IbPoints& p, double dt, int comp) {
+void FeedbackForcing::factor(const FluidModel& flow, const IbPoints& p, double dt, int comp) {
   const std::size_t n = p.size();
   flow.ib_response(p.x, p.y, p.w, comp, response_);
   const double kappa = -(a_ * dt + b_) * dt;
@@ -26,16 +26,16 @@ void FeedbackForcing::factor(const FlowSolver& flow, const IbPoints& p, double d
     throw SolverError("immersed boundary: the feedback system is not positive definite", 0.0);
 }
 
-void FeedbackForcing::spread_step_force(FlowSolver& flow, const IbPoints& p, double dt) {
+void FeedbackForcing::spread_step_force(FluidModel& flow, const IbPoints& p, double dt) {
   solve_step_force(flow, p, dt);
   spread(flow, p);
 }
 
-void FeedbackForcing::spread(FlowSolver& flow, const IbPoints& p) const {
+void FeedbackForcing::spread(FluidModel& flow, const IbPoints& p) const {
   flow.spread_force_weighted(p.x, p.y, fx_, fy_, p.w);
 }
 
-void FeedbackForcing::solve_step_force(const FlowSolver& flow, const IbPoints& p, double dt) {
+void FeedbackForcing::solve_step_force(const FluidModel& flow, const IbPoints& p, double dt) {
   const std::size_t n = p.size();
   if (!fixed_ || std::abs(dt - factored_dt_) > 1e-14 * dt) {
     factor(flow, p, dt, 0);
@@ -60,7 +60,7 @@ void FeedbackForcing::solve_step_force(const FlowSolver& flow, const IbPoints& p
   }
 }
 
-void FeedbackForcing::finish_step(const FlowSolver& flow, const IbPoints& p, double dt) {
+void FeedbackForcing::finish_step(const FluidModel& flow, const IbPoints& p, double dt) {
   flow.interpolate_velocity(p.x, p.y, ux_, uy_);
   slip_ = 0, slip_point_ = 0;
   for (std::size_t k = 0; k < p.size(); ++k) {

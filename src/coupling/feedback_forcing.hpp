@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "piezoflag/flow_solver.hpp"
+#include "piezoflag/fluid_model.hpp"
 
 namespace piezoflag {
 
@@ -41,14 +41,14 @@ public:
   /// Solves for the force of this step from the forceless fluid (flow's current velocity)
   /// and spreads it into the flow's body force. For fixed points the factorization is
   /// kept while dt does not change.
-  void spread_step_force(FlowSolver& flow, const IbPoints& p, double dt);
+  void spread_step_force(FluidModel& flow, const IbPoints& p, double dt);
   /// The two halves of spread_step_force: the force of this step for the points as they
   /// are now (the structure–force iteration solves it once per pass), and its spreading.
-  void solve_step_force(const FlowSolver& flow, const IbPoints& p, double dt);
-  void spread(FlowSolver& flow, const IbPoints& p) const;
+  void solve_step_force(const FluidModel& flow, const IbPoints& p, double dt);
+  void spread(FluidModel& flow, const IbPoints& p) const;
 
   /// After the impulse: the fluid velocity at the points, the integral E and the slip.
-  void finish_step(const FlowSolver& flow, const IbPoints& p, double dt);
+  void finish_step(const FluidModel& flow, const IbPoints& p, double dt);
 
   /// Force per length on the fluid at each point (the body feels minus this).
   const std::vector<double>& fx() const { return fx_; }
@@ -77,7 +77,7 @@ public:
   double b() const { return b_; }
 
 private:
-  void factor(const FlowSolver& flow, const IbPoints& p, double dt, int component);
+  void factor(const FluidModel& flow, const IbPoints& p, double dt, int component);
 
   double a_, b_;
   bool fixed_;

@@ -63,7 +63,7 @@ Report cavity_report(int re, int n) {
       "Shin (1982) Tables I-II; deviations over the lid speed",
       n, out.solver->time(), out.steady ? ", steady" : ", NOT steady");
   if (out.status != "complete") throw SolverError(out.reason, out.solver->time());
-  const FlowSolver& f = *out.solver;
+  const FluidModel& f = *out.solver;
   const auto u_at = [&](double y) { return f.probe(0.5, y)[0]; };
   const auto v_at = [&](double x) { return f.probe(x, 0.5)[1]; };
   const WorstDeviation du = worst_deviation(ref.u_vertical, u_at);
@@ -106,7 +106,7 @@ TaylorGreenErrors taylor_green_errors(int n, double dt, double t_end, double re)
   const Params p = taylor_green_case(n, dt, t_end, re);
   const FlowRunOutput out = simulate_flow(p);
   if (out.status != "complete") throw SolverError(out.reason, out.solver->time());
-  const FlowSolver& f = *out.solver;
+  const FluidModel& f = *out.solver;
   const double h = 2 * kPi / n, t = f.time();
   // sin x cos y is an eigenvector of the MAC Laplacian with eigenvalue
   // 2 * (-(2 - 2 cos h) / h^2): one second difference per direction.
@@ -132,7 +132,7 @@ double translating_taylor_green_difference(int n, double dt_coarse, double dt_fi
   const double u0 = 1.0, v0 = 0.5;
   const auto run = [&](double dt) {
     Params p = taylor_green_case(n, dt, t_end, re);
-    auto f = make_flow_solver(p.fluid);
+    auto f = make_fluid_model(p.fluid);
     f->set_velocity([&](double x, double y) {
       return std::array<double, 2>{u0 + std::sin(x) * std::cos(y), v0 - std::cos(x) * std::sin(y)};
     });

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "flow_driver.hpp"
+#include "drivers/flow_driver.hpp"
 #include "validation/cases.hpp"
 
 namespace piezoflag::validation {

@@ -17,7 +17,7 @@ int cells_for(GridAxisParams axis, Params& p, bool x_axis) {
     axis.cells = n;
     (x_axis ? p.fluid.ns.x : p.fluid.ns.y) = axis;
     try {
-      make_flow_solver(p.fluid);
+      make_fluid_model(p.fluid);
       return n;
     } catch (const InputError&) {
       if (n > 20 * uniform) throw;

@@ -3,7 +3,7 @@
 /// Validation cases of the immersed-boundary coupling, shared by the ctest suites and
 /// `piezoflag validate cylinder`.
 
-#include "coupling/fsi_driver.hpp"
+#include "drivers/fsi_driver.hpp"
 #include "validation/cases.hpp"
 
 namespace piezoflag::validation {

@@ -10,7 +10,7 @@
 
 #include "beam.hpp"
 #include "initial_shape.hpp"
-#include "run_driver.hpp"
+#include "drivers/structure_driver.hpp"
 #include "validation/analytic.hpp"
 
 namespace piezoflag::validation {

@@ -1,8 +1,9 @@
 #pragma once
-/// \file run_driver.hpp
-/// One run of a case: build the structure (and the fluid, when it exerts a load), step
-/// time, hand samples and snapshots to a sink, summarize. `run_case` writes the run
-/// directory of DESIGN.md §6; `simulate` is the same loop in memory for tests and benchmarks.
+/// \file structure_driver.hpp
+/// A structure-only run (fluid.model = "none"): build the beam and its circuit, step time
+/// with the chosen integrator, hand samples and snapshots to a sink, summarize.
+/// `run_structure_case` writes the run directory; `simulate` is the same loop in memory
+/// for tests and benchmarks.
 
 #include <filesystem>
 #include <functional>
@@ -45,7 +46,8 @@ RunOutput simulate(const Params& p, const InitialState* init = nullptr,
 /// Summary of a run (summary.json): Cp, frequency, amplitude, response mode, cost, status.
 nlohmann::json summarize(const Params& p, const RunOutput& out);
 
-/// Run the case and write its run directory. Returns the exit status: 0 complete, 3 partial.
-int run_case(const Params& p, const std::filesystem::path& out_dir, bool progress = true);
+/// Runs the case and writes its run directory. Returns the exit status: 0 complete, 3 partial.
+int run_structure_case(const Params& p, const std::filesystem::path& out_dir,
+                       bool progress = true);
 
 } // namespace piezoflag

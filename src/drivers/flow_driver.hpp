@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "piezoflag/flow_solver.hpp"
+#include "piezoflag/fluid_model.hpp"
 #include "piezoflag/params.hpp"
 
 namespace piezoflag {
@@ -28,7 +28,7 @@ struct FlowSink {
 };
 
 struct FlowRunOutput {
-  std::unique_ptr<FlowSolver> solver; ///< the final state (for probes and tests)
+  std::unique_ptr<FluidModel> solver; ///< the final state (for probes and tests)
   std::vector<FlowSample> samples;
   std::string status = "complete"; ///< "complete" or "partial"
   std::string reason;

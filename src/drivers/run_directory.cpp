@@ -1,4 +1,4 @@
-#include "run_directory.hpp"
+#include "drivers/run_directory.hpp"
 
 #include <fmt/format.h>
 

@@ -1,0 +1,76 @@
+#pragma once
+/// \file fsi_driver.hpp
+/// A flow–structure run: flags and rigid bodies in a fluid (src/coupling/coupled_system.hpp
+/// does the physics). This driver steps the coupled system to t_end, samples it on the
+/// run's schedule, takes checkpoints, reports progress, and writes the run directory.
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "coupling/checkpoint.hpp"
+#include "coupling/coupled_system.hpp"
+#include "output/run_summary.hpp"
+#include "piezoflag/fluid_model.hpp"
+#include "piezoflag/params.hpp"
+#include "piezoflag/results.hpp"
+
+namespace piezoflag {
+
+/// What a coupled run produces, in memory, with the fluid at the end.
+struct FsiOutput : output::CoupledRecord {
+  std::unique_ptr<FluidModel> flow;
+};
+
+struct FsiSink {
+  std::function<void(const std::vector<double>&)> on_row;
+  std::function<void(const FieldSnapshot&)> on_flag_field;
+  std::function<void(const GridSnapshot&)> on_grid_field;
+  /// Called at each checkpoint with the run's whole state (the driver writes no file).
+  std::function<void(const Checkpoint&)> on_checkpoint;
+};
+
+/// How a run starts and stops, beyond the case.
+struct FsiControl {
+  /// Continue from this checkpoint instead of t = 0 (rows = what the run had written up to
+  /// it, for the summary's statistics over the whole run).
+  const Checkpoint* resume = nullptr;
+  std::vector<std::vector<double>> prior_rows;
+  /// Stop, as if interrupted, at the first checkpoint at or after this time (< 0: never).
+  double stop_at = -1;
+  /// The fluid to run in; null = the case's (make_fluid_model). Tests pass a fake one.
+  std::function<std::unique_ptr<FluidModel>(const FluidParams&)> make_fluid;
+};
+
+/// timeseries.csv columns of a coupled case (coupled_columns).
+std::vector<std::string> fsi_columns(const Params& p);
+
+/// Checks the bodies and flags against the grid of the case's fluid: InputError naming
+/// the keys (validate_coupled_geometry).
+void check_fsi_geometry(const Params& p);
+
+/// Runs the coupled problem in memory. A blow-up or a structure failure ends it with
+/// status "partial" and the reason; it does not throw. Bad input throws InputError first.
+FsiOutput simulate_fsi(const Params& p, const FsiSink* sink = nullptr, bool progress = false,
+                       const FsiControl* control = nullptr);
+
+/// summary.json of a coupled run (output::coupled_summary).
+nlohmann::json summarize_fsi(const Params& p, const FsiOutput& out);
+
+/// Writes the run directory; returns 0 (complete) or 3 (partial). With
+/// coupling.checkpoint_dt > 0 it keeps DIR/checkpoint.h5 up to date. `stop_at` >= 0 stops
+/// the run at the first checkpoint at or after that time (exit 3, partial), as an
+/// interruption would.
+int run_fsi_case(const Params& p, const std::filesystem::path& dir, bool progress = true,
+                 double stop_at = -1);
+
+/// Continues the coupled run `p` (the case of `dir`'s config.toml; t_end may have been
+/// raised) from `ckpt`: timeseries.csv and fields.h5 are cut back to the checkpoint's time
+/// and continued. The result matches an uninterrupted run.
+int resume_fsi_case(const Params& p, const std::filesystem::path& dir, const Checkpoint& ckpt,
+                    bool progress = true, double stop_at = -1);
+
+} // namespace piezoflag

@@ -1,0 +1,29 @@
+#pragma once
+/// \file run_case.hpp
+/// The one place that decides what kind of run a case is, and runs it.
+
+#include <filesystem>
+
+#include "piezoflag/params.hpp"
+
+namespace piezoflag {
+
+/// structure: a flag in vacuum (fluid.model = "none"); flow: a fluid scene without a
+/// flag or body; coupled: flags and/or bodies in a fluid.
+enum class RunKind { Structure, Flow, Coupled };
+RunKind run_kind(const Params& p);
+const char* to_string(RunKind k);
+
+/// Runs the case and writes its run directory. Returns 0 (complete) or 3 (partial).
+/// `stop_at` >= 0 (coupled runs with checkpoints only) stops at the first checkpoint at or
+/// after that time, as an interruption would. Bad input throws InputError before anything
+/// is written.
+int run_case(const Params& p, const std::filesystem::path& dir, bool progress = true,
+             double stop_at = -1);
+
+/// Continues the coupled run in `dir` from its checkpoint.h5 (its config.toml is the case;
+/// t_end may be raised with `t_end_override` > 0, and config.toml is then rewritten).
+int restart_case(const std::filesystem::path& dir, bool progress = true,
+                 double t_end_override = -1, double stop_at = -1);
+
+} // namespace piezoflag

@@ -1,0 +1,177 @@
+#include "output/run_summary.hpp"
+
+#include <numbers>
+
+#include "analysis/response_mode.hpp"
+#include "analysis/time_series.hpp"
+
+namespace piezoflag::output {
+
+int CoupledRecord::column(const std::string& name) const {
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (columns[k] == name) return static_cast<int>(k);
+  return -1;
+}
+
+std::vector<double> CoupledRecord::series(const std::string& name) const {
+  const int c = column(name);
+  std::vector<double> s;
+  if (c < 0) return s;
+  for (const auto& r : rows)
+    s.push_back(r[c]);
+  return s;
+}
+
+nlohmann::json flag_summary(const Params& p, const std::vector<Sample>& samples,
+                            const SolverStats& stats, const std::string& status,
+                            const std::string& reason) {
+  std::vector<double> t, tip, wr;
+  double cmax = 0.0;
+  for (const Sample& s : samples) {
+    t.push_back(s.t);
+    tip.push_back(s.tip_y);
+    wr.push_back(s.w_r);
+    cmax = std::max(cmax, s.constraint_err);
+  }
+  nlohmann::json j;
+  j["status"] = status;
+  if (!reason.empty()) j["reason"] = reason;
+  j["t_reached"] = t.empty() ? 0.0 : t.back();
+  j["t_end"] = p.run.t_end;
+  if (t.size() >= 4) {
+    const analysis::PeriodicStats st = analysis::periodic_stats(t, tip);
+    const bool periodic = st.periods >= 1;
+    const double ta = periodic ? st.t_begin : t[t.size() / 2];
+    const double tb = periodic ? st.t_end : t.back();
+    j["omega"] = st.omega;
+    j["periods_analysed"] = st.periods;
+    j["analysis_window"] = {ta, tb};
+    j["tip_amplitude_p2p"] = st.p2p;
+    j["tip_mean_y"] = st.mean;
+    j["Cp"] = tb > ta ? analysis::window_average_rate(t, wr, ta, tb) : 0.0;
+    // The mode map is for flow-induced motion; a heaving clamp's response is just forced.
+    // This is the quick rule over the last half; `analyze` (run at the end of `run`)
+    // replaces it with the one over the detected steady window.
+    analysis::ModeInputs mi;
+    mi.periods = st.periods;
+    mi.p2p = st.p2p;
+    mi.mean = st.mean - p.flag.position[1];
+    mi.period_spread = st.period_spread;
+    j["response_mode"] = p.flag.heave.active() ? std::string("forced") : analysis::classify_mode(mi);
+  }
+  j["max_constraint_err"] = cmax;
+  const SolverStats& s = stats;
+  j["solver"] = {
+      {"method", to_string(p.solver.method)},   {"steps", s.steps},
+      {"residual_evals", s.residual_evals},     {"jacobian_evals", s.jacobian_evals},
+      {"nonlinear_iters", s.nonlinear_iters},   {"nonlinear_conv_fails", s.nonlinear_conv_fails},
+      {"error_test_fails", s.error_test_fails}, {"cpu_seconds", s.cpu_seconds},
+      {"wall_seconds", s.wall_seconds}};
+  j["wall_time"] = s.wall_seconds;
+  return j;
+}
+
+nlohmann::json flow_summary(const Params& p, const FluidModel& f, const std::string& status,
+                            const std::string& reason, bool steady, double wall_seconds) {
+  const FlowTimings tm = f.timings();
+  const FlowGridInfo g = f.grid();
+  const FlowDiagnostics d = f.diagnostics();
+  const double per = f.steps() > 0 ? 1e3 / f.steps() : 0.0;
+  nlohmann::json j;
+  j["status"] = status;
+  if (!reason.empty()) j["reason"] = reason;
+  j["t_reached"] = f.time();
+  j["t_end"] = p.run.t_end;
+  j["steady"] = steady;
+  j["fluid"] = {{"model", p.fluid.model},
+                {"re", p.fluid.ns.re},
+                {"grid", {g.nx, g.ny}},
+                {"spacing", g.h},
+                {"uniform_box", g.uniform_box},
+                {"domain", g.domain},
+                {"max_stretch_ratio", {g.ratio_x, g.ratio_y}},
+                {"kinetic_energy", d.kinetic_energy},
+                {"max_divergence", d.max_divergence},
+                {"max_change", d.max_change},
+                {"cfl", d.cfl}};
+  j["solver"] = {{"linear_solver", f.linear_solver()},
+                 {"steps", f.steps()},
+                 {"dt_last", f.dt()},
+                 {"ms_per_step", tm.total() * per},
+                 {"ms_per_step_by_phase",
+                  {{"convection", tm.convection * per},
+                   {"diffusion_solve", tm.diffusion * per},
+                   {"pressure_solve", tm.pressure * per},
+                   {"rest", tm.rest * per}}},
+                 {"wall_seconds", wall_seconds}};
+  j["wall_time"] = wall_seconds;
+  return j;
+}
+
+nlohmann::json coupled_summary(const Params& p, const CoupledRecord& out,
+                               const FluidModel& fluid) {
+  nlohmann::json j;
+  j["status"] = out.status;
+  if (!out.reason.empty()) j["reason"] = out.reason;
+  const std::vector<double> t = out.series("t");
+  j["t_reached"] = t.empty() ? 0.0 : t.back();
+  j["t_end"] = p.run.t_end;
+  if (p.has_flag) {
+    nlohmann::json f = flag_summary(p, out.flag_samples, out.flag_stats, out.status, "");
+    for (const char* k : {"omega", "periods_analysed", "analysis_window", "tip_amplitude_p2p",
+                          "tip_mean_y", "Cp", "response_mode", "max_constraint_err"})
+      if (f.contains(k)) j[k] = f[k];
+    j["structure_solver"] = f["solver"];
+    j["structure_substeps_per_fluid_step"] =
+        out.cost.fluid_steps > 0 ? double(out.flag_stats.steps) / out.cost.fluid_steps : 0.0;
+  }
+  nlohmann::json bodies = nlohmann::json::array();
+  for (std::size_t k = 0; k < p.bodies.size(); ++k) {
+    const std::vector<double> cd = out.series(prefixed_column("body", k, "cd"));
+    const std::vector<double> cl = out.series(prefixed_column("body", k, "cl"));
+    nlohmann::json b{{"kind", to_string(p.bodies[k].kind)},
+                     {"center", p.bodies[k].center},
+                     {"diameter", p.bodies[k].diameter}};
+    if (t.size() >= 8) {
+      // The second half of the run: past the start-up transient.
+      std::vector<double> th(t.begin() + t.size() / 2, t.end()),
+          clh(cl.begin() + cl.size() / 2, cl.end()), cdh(cd.begin() + cd.size() / 2, cd.end());
+      const analysis::PeriodicStats st = analysis::periodic_stats(th, clh);
+      const bool periodic = st.periods >= 1;
+      const double ta = periodic ? st.t_begin : th.front(), tb = periodic ? st.t_end : th.back();
+      b["cd_mean"] = analysis::periodic_stats(th, cdh, 0.0).mean;
+      b["cl_amplitude"] = 0.5 * st.p2p;
+      b["strouhal"] = st.omega / (2 * std::numbers::pi) * p.bodies[k].diameter /
+                      p.fluid.ns.inflow_speed;
+      b["periods_analysed"] = st.periods;
+      b["analysis_window"] = {ta, tb};
+    }
+    bodies.push_back(b);
+  }
+  if (!p.bodies.empty()) j["bodies"] = bodies;
+  const FlowGridInfo g = fluid.grid();
+  const double steps = std::max<long>(1, out.cost.fluid_steps);
+  j["fluid"] = {{"re", p.fluid.ns.re},       {"grid", {g.nx, g.ny}},
+                {"spacing", g.h},            {"uniform_box", g.uniform_box},
+                {"domain", g.domain},        {"linear_solver", fluid.linear_solver()}};
+  j["coupling"] = {{"feedback_a", p.coupling.feedback_a},
+                   {"feedback_b", p.coupling.feedback_b},
+                   {"kernel", p.coupling.kernel},
+                   {"extrapolation", p.coupling.extrapolation},
+                   {"max_iterations", p.coupling.max_iterations},
+                   {"iteration_tol", p.coupling.iteration_tol},
+                   {"passes_per_step", out.cost.passes / steps},
+                   {"unconverged_steps", out.cost.unconverged_steps},
+                   {"max_iteration_residual", out.cost.max_iteration_residual}};
+  j["cost"] = {{"fluid_steps", out.cost.fluid_steps},
+               {"fluid_steps_per_time_unit",
+                t.empty() || t.back() <= 0 ? 0.0 : out.cost.fluid_steps / t.back()},
+               {"ms_per_step_fluid", 1e3 * out.cost.fluid_seconds / steps},
+               {"ms_per_step_structure", 1e3 * out.cost.structure_seconds / steps},
+               {"ms_per_step_forcing", 1e3 * out.cost.forcing_seconds / steps},
+               {"wall_seconds", out.wall_seconds}};
+  j["wall_time"] = out.wall_seconds;
+  return j;
+}
+
+} // namespace piezoflag::output

@@ -1,0 +1,51 @@
+#pragma once
+/// \file run_summary.hpp
+/// summary.json of each kind of run (DESIGN.md §6): status, the flag's Cp, frequency,
+/// amplitude and response mode over the last part of the run (the quick rule; `analyze`,
+/// run at the end of `run`, replaces mode and omega by its steady-window values), each
+/// body's force coefficients, and what the run cost.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "coupling/coupled_system.hpp"
+#include "piezoflag/fluid_model.hpp"
+#include "piezoflag/params.hpp"
+#include "piezoflag/results.hpp"
+
+namespace piezoflag::output {
+
+/// A flag's samples and its integrator's cost (a structure-only run, or the first flag of
+/// a coupled one).
+/// `status` is "complete" or "partial", `reason` says why partial.
+nlohmann::json flag_summary(const Params& p, const std::vector<Sample>& samples,
+                            const SolverStats& stats, const std::string& status,
+                            const std::string& reason);
+
+/// A fluid scene: the flow's integral measures, grid and cost by phase.
+nlohmann::json flow_summary(const Params& p, const FluidModel& fluid, const std::string& status,
+                            const std::string& reason, bool steady, double wall_seconds);
+
+/// What a coupled run recorded, in memory.
+struct CoupledRecord {
+  std::vector<std::string> columns;      ///< timeseries.csv header
+  std::vector<std::vector<double>> rows; ///< one per sample
+  std::vector<Sample> flag_samples;      ///< the first flag's rows (for its summary)
+  SolverStats flag_stats;                ///< the first flag's integrator
+  CouplingCost cost;
+  std::string status = "complete"; ///< or "partial"
+  std::string reason;              ///< why partial
+  double wall_seconds = 0;
+  /// Column index by name (-1 if absent).
+  int column(const std::string& name) const;
+  /// One column over all rows (empty if absent).
+  std::vector<double> series(const std::string& name) const;
+};
+
+/// A coupled run: the first flag's summary, each body's mean cd, lift amplitude and
+/// Strouhal number over the second half, the grid, the coupling's settings and its cost.
+nlohmann::json coupled_summary(const Params& p, const CoupledRecord& record,
+                               const FluidModel& fluid);
+
+} // namespace piezoflag::output
