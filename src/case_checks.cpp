@@ -26,7 +26,10 @@ std::string box_text(const std::array<double, 4>& b) {
 
 } // namespace
 
-void validate_coupled_geometry(const Params& p, const FlowGridInfo& g) {
+namespace {
+
+/// Each body inside the uniform block, resolved, and clear of the others.
+void validate_bodies(const Params& p, const FlowGridInfo& g) {
   const double margin = 2 * g.h;
   const auto& box = g.uniform_box;
   for (std::size_t k = 0; k < p.bodies.size(); ++k) {
@@ -53,6 +56,13 @@ void validate_coupled_geometry(const Params& p, const FlowGridInfo& g) {
             l, k, 4 * g.h, d, 0.5 * o.diameter, r));
     }
   }
+}
+
+/// Each flag inside the uniform block at rest, its reach inside the domain, and clear of
+/// the bodies and the other flags.
+void validate_flags(const Params& p, const FlowGridInfo& g) {
+  const double margin = 2 * g.h;
+  const auto& box = g.uniform_box;
   const std::vector<FlagParams> flag_list = all_flags(p);
   for (std::size_t m = 0; m < flag_list.size(); ++m) {
     const FlagParams& f = flag_list[m];
@@ -87,6 +97,13 @@ void validate_coupled_geometry(const Params& p, const FlowGridInfo& g) {
           std::abs(flag_list[l].position[0] - x0) < 1.0 + 4 * g.h)
         throw InputError(fmt::format("flag[{}] and flag[{}] overlap at rest", l, m));
   }
+}
+
+} // namespace
+
+void validate_coupled_geometry(const Params& p, const FlowGridInfo& grid) {
+  validate_bodies(p, grid);
+  validate_flags(p, grid);
 }
 
 } // namespace piezoflag

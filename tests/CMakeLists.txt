@@ -16,7 +16,8 @@ add_executable(piezoflag_tests
   test_dmd.cpp
   test_run_analysis.cpp
   test_design.cpp
-  test_sweep.cpp)
+  test_sweep.cpp
+  test_coupled_system.cpp)
 target_link_libraries(piezoflag_tests PRIVATE piezoflag_core doctest::doctest)
 target_compile_definitions(piezoflag_tests PRIVATE
   PIEZOFLAG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
@@ -44,6 +45,7 @@ piezoflag_suite(fluid_channel validation)
 piezoflag_suite(fluid_cavity validation)
 piezoflag_suite(fluid_freestream validation)
 piezoflag_suite(fsi_unit unit)
+piezoflag_suite(coupled_system unit)
 piezoflag_suite(fsi_cylinder validation)
 piezoflag_suite(fsi_flag validation)
 piezoflag_suite(fsi_restart validation)

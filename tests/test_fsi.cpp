@@ -149,7 +149,7 @@ iteration_tol = 1e-5
     CHECK(p.coupling.max_iterations == 4);
     CHECK(p.coupling.iteration_tol == 1e-5);
     CHECK(p.flags.size() == 1);
-    CHECK(is_fsi_case(p));
+    CHECK(run_kind(p) == RunKind::Coupled);
     const Params q = parse_case(resolved_toml(p), "config.toml");
     CHECK(resolved_toml(q) == resolved_toml(p));
     CHECK_THROWS_WITH_AS(parse_case(base, "c", {"coupling.feedback_a=1"}),
@@ -245,7 +245,7 @@ TEST_SUITE("fsi_flag") {
       // Every step converged to the default tolerance (1e-3), in a few passes: the fixed
       // point's gain is the inertia of the fluid under the kernel over the flag's, ~h/m*.
       CHECK(b.cost.unconverged_steps == 0);
-      CHECK(b.max_iteration_residual <= 1e-3);
+      CHECK(b.cost.max_iteration_residual <= 1e-3);
       const double passes = double(b.cost.passes) / b.cost.fluid_steps;
       CHECK(passes >= 1.5);
       CHECK(passes < 4.0);

@@ -297,70 +297,78 @@ void CoupledSystem::solve_step_forces(double t1, double dt) {
 /// converged step is implicit in the force: the structure and the fluid feel the same
 /// F^{n+1} over the step.
 void CoupledSystem::iterate_step_force(double t0, double t1) {
-  const double dt = t1 - t0;
   const CouplingParams& coupling = p_.coupling;
-  std::vector<double> g, r, r_prev, w;
-  const auto gather = [&] {
-    g.clear(), r.clear(), w.clear();
-    for (Flag& f : flags_) {
-      const StepLoad& load = *f.load;
-      for (std::size_t k = 0; k < load.F0.size(); ++k) {
-        const Vec2 gk = load.F0[k] + dt * load.dF[k];
-        g.push_back(gk.x()), g.push_back(gk.y());
-        r.push_back(f.forcing->fx()[k] - gk.x()), r.push_back(f.forcing->fy()[k] - gk.y());
-        w.push_back(f.points.w[k]), w.push_back(f.points.w[k]);
-      }
-    }
-  };
-  gather();
+  ForceResidual res = force_residual(t1 - t0), prev;
   int passes = 1;
-  double residual = 0;
   bool converged = false;
-  double& relax = aitken_factor_;
-  relax = std::clamp(std::abs(relax), 0.05, 1.0);
+  aitken_factor_ = std::clamp(std::abs(aitken_factor_), 0.05, 1.0);
   for (;;) {
-    std::vector<double> F(g.size());
-    for (std::size_t i = 0; i < g.size(); ++i)
-      F[i] = g[i] + r[i];
-    residual = std::sqrt(weighted_dot(w, r, r)) /
-               std::max(std::sqrt(weighted_dot(w, F, F)), 1e-300);
-    if (residual <= coupling.iteration_tol) {
+    if (res.relative <= coupling.iteration_tol) {
       converged = true;
       break;
     }
     if (passes >= coupling.max_iterations) break;
-    if (!r_prev.empty()) {
-      std::vector<double> dr(r.size());
-      for (std::size_t i = 0; i < r.size(); ++i)
-        dr[i] = r[i] - r_prev[i];
-      const double dd = weighted_dot(w, dr, dr);
-      if (dd > 0) relax = -relax * weighted_dot(w, r_prev, dr) / dd;
-    }
-    {
-      PhaseTimer timer(cost_.structure_seconds);
-      std::size_t i = 0;
-      for (Flag& f : flags_) {
-        StepLoad& load = *f.load;
-        for (std::size_t k = 0; k < load.F0.size(); ++k, i += 2) {
-          load.F0[k] = Vec2(g[i] + relax * r[i], g[i + 1] + relax * r[i + 1]);
-          load.dF[k] = Vec2::Zero();
-        }
-        f.rewind_to_start(t0);
-        f.advance_to(t1);
-      }
-    }
-    {
-      PhaseTimer timer(cost_.forcing_seconds);
-      for (Flag& f : flags_)
-        f.forcing->solve_step_force(*fluid_, f.points, dt);
-    }
-    r_prev = r;
-    gather();
+    if (!prev.r.empty()) update_aitken_factor(prev, res);
+    repeat_step_under(res, t0, t1);
+    prev = std::move(res);
+    res = force_residual(t1 - t0);
     ++passes;
   }
   cost_.passes += passes;
-  cost_.max_iteration_residual = std::max(cost_.max_iteration_residual, residual);
+  cost_.max_iteration_residual = std::max(cost_.max_iteration_residual, res.relative);
   if (!converged) ++cost_.unconverged_steps;
+}
+
+/// g, the load the flags were advanced under (at the step's end), r = F(g) - g with F the
+/// feedback force just solved, the arc-length weights, and |r| / |F|.
+CoupledSystem::ForceResidual CoupledSystem::force_residual(double dt) const {
+  ForceResidual res;
+  for (const Flag& f : flags_) {
+    const StepLoad& load = *f.load;
+    for (std::size_t k = 0; k < load.F0.size(); ++k) {
+      const Vec2 gk = load.F0[k] + dt * load.dF[k];
+      res.g.push_back(gk.x()), res.g.push_back(gk.y());
+      res.r.push_back(f.forcing->fx()[k] - gk.x()), res.r.push_back(f.forcing->fy()[k] - gk.y());
+      res.w.push_back(f.points.w[k]), res.w.push_back(f.points.w[k]);
+    }
+  }
+  std::vector<double> F(res.g.size());
+  for (std::size_t i = 0; i < F.size(); ++i)
+    F[i] = res.g[i] + res.r[i];
+  res.relative = std::sqrt(weighted_dot(res.w, res.r, res.r)) /
+                 std::max(std::sqrt(weighted_dot(res.w, F, F)), 1e-300);
+  return res;
+}
+
+/// Aitken's rule: omega <- -omega (r_prev . (r - r_prev)) / |r - r_prev|^2.
+void CoupledSystem::update_aitken_factor(const ForceResidual& prev, const ForceResidual& now) {
+  std::vector<double> dr(now.r.size());
+  for (std::size_t i = 0; i < dr.size(); ++i)
+    dr[i] = now.r[i] - prev.r[i];
+  const double dd = weighted_dot(now.w, dr, dr);
+  if (dd > 0) aitken_factor_ = -aitken_factor_ * weighted_dot(now.w, prev.r, dr) / dd;
+}
+
+/// One more pass: the flags from the step's start under g + omega r held over the step,
+/// then the feedback force for their new positions and velocities.
+void CoupledSystem::repeat_step_under(const ForceResidual& res, double t0, double t1) {
+  {
+    PhaseTimer timer(cost_.structure_seconds);
+    std::size_t i = 0;
+    for (Flag& f : flags_) {
+      StepLoad& load = *f.load;
+      for (std::size_t k = 0; k < load.F0.size(); ++k, i += 2) {
+        load.F0[k] = Vec2(res.g[i] + aitken_factor_ * res.r[i],
+                          res.g[i + 1] + aitken_factor_ * res.r[i + 1]);
+        load.dF[k] = Vec2::Zero();
+      }
+      f.rewind_to_start(t0);
+      f.advance_to(t1);
+    }
+  }
+  PhaseTimer timer(cost_.forcing_seconds);
+  for (Flag& f : flags_)
+    f.forcing->solve_step_force(*fluid_, f.points, t1 - t0);
 }
 
 /// Step 4: the fluid velocity at the points after the impulse, the integral state and the

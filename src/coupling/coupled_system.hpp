@@ -115,6 +115,13 @@ private:
   void advance_flags_lagged(double t0, double t1);
   void solve_step_forces(double t1, double dt);
   void iterate_step_force(double t0, double t1);
+  struct ForceResidual {
+    std::vector<double> g, r, w;
+    double relative = 0;
+  };
+  ForceResidual force_residual(double dt) const;
+  void update_aitken_factor(const ForceResidual& prev, const ForceResidual& now);
+  void repeat_step_under(const ForceResidual& res, double t0, double t1);
   void finish_step(double dt);
 
   Params p_;
