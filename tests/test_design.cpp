@@ -4,16 +4,15 @@
 // the band (4.6), the SI round trip, the JSON, bad input, and --verify on a tiny case.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include "analysis/inductor_design.hpp"
 #include "design_command.hpp"
 #include "piezoflag/errors.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
@@ -21,6 +20,8 @@
 using namespace piezoflag;
 using namespace piezoflag::analysis;
 namespace fs = std::filesystem;
+using piezoflag::testing::read_json;
+using piezoflag::testing::TempDir;
 
 namespace {
 
@@ -42,27 +43,6 @@ double bisect(const std::function<double(double)>& f, double lo, double hi) {
     (f(mid) < 0.0 ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
-}
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    path = fs::temp_directory_path() /
-           ("piezoflag_test_design_" + std::to_string(stamp) + "_" + std::to_string(counter++));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-};
-
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  REQUIRE(in.good());
-  return nlohmann::json::parse(in);
 }
 
 /// The message of the InputError that answer_design throws for these options.
@@ -323,7 +303,7 @@ TEST_SUITE("design") {
     // heave_cantilever_rc at N = 20, t_end = 8 (the analysed second half holds two periods
     // of omega ~ 3.3): nine structure-only runs of ~0.5 s each here. beta = 1 from the
     // case; omega_s measured by the alpha = 0 run.
-    TempDir tmp;
+    TempDir tmp("design");
     DesignOptions o;
     o.verify_case = std::string(PIEZOFLAG_EXAMPLES_DIR) + "/heave_cantilever_rc.toml";
     o.overrides = {"run.t_end=8", "flag.n_segments=20", "run.field_dt=0"};
@@ -368,7 +348,7 @@ TEST_SUITE("design") {
   }
 
   TEST_CASE("--verify: bad input before any run") {
-    TempDir tmp;
+    TempDir tmp("design");
     DesignOptions o;
     o.verify_case = std::string(PIEZOFLAG_EXAMPLES_DIR) + "/heave_cantilever_rc.toml";
     o.out = (tmp.path / "v").string();

@@ -2,9 +2,10 @@
 // Grid sizes fit CI; the `slow` suite repeats the cavity on finer grids.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "flow_driver.hpp"
@@ -149,12 +150,11 @@ TEST_SUITE("fluid_freestream") {
   TEST_CASE("a run that blows up stops at once, says where, and is marked partial") {
     Params p = taylor_green_case(32, 0.5, 20.0, 100); // CFL ~5 with fixed dt
     namespace fs = std::filesystem;
-    const fs::path dir = fs::temp_directory_path() / "piezoflag_blowup_test";
-    fs::remove_all(dir);
+    const piezoflag::testing::TempDir tmp("fluid_blowup");
+    const fs::path dir = tmp.path / "run";
     const int rc = run_case(p, dir, false);
     CHECK(rc == 3);
-    std::ifstream in(dir / "summary.json");
-    const auto j = nlohmann::json::parse(in);
+    const auto j = piezoflag::testing::read_json(dir / "summary.json");
     CHECK(j["status"] == "partial");
     const std::string reason = j["reason"];
     CHECK(reason.find("blew up") != std::string::npos);
@@ -163,7 +163,6 @@ TEST_SUITE("fluid_freestream") {
     CHECK(j["t_reached"].get<double>() < 20.0);
     CHECK(fs::exists(dir / "timeseries.csv"));
     CHECK(fs::exists(dir / "fields.h5"));
-    fs::remove_all(dir);
   }
 }
 

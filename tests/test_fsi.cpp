@@ -3,10 +3,10 @@
 // cylinder against published data; a piezoelectric inverted flag's energy bookkeeping).
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <numbers>
 #include <vector>
 
@@ -18,6 +18,8 @@
 #include "validation/fsi_cases.hpp"
 
 using namespace piezoflag;
+using piezoflag::testing::read_text;
+using piezoflag::testing::TempDir;
 
 namespace {
 
@@ -287,22 +289,20 @@ TEST_SUITE("fsi_flag") {
     CHECK(out.reason.find("coupling.max_slip = 1e-09") != std::string::npos);
     REQUIRE(out.rows.size() == 2); // t = 0 and the diverged state
     CHECK(out.series("slip").back() > 1e-9);
-    const fs::path dir = fs::temp_directory_path() / "piezoflag_diverge_test";
-    fs::remove_all(dir);
+    const TempDir tmp("fsi_diverge");
+    const fs::path dir = tmp.path / "run";
     CHECK(run_fsi_case(p, dir, false) == 3);
-    std::ifstream in(dir / "summary.json");
-    const std::string text(std::istreambuf_iterator<char>(in), {});
+    const std::string text = read_text(dir / "summary.json");
     CHECK(text.find("\"partial\"") != std::string::npos);
     CHECK(text.find("diverged") != std::string::npos);
-    fs::remove_all(dir);
   }
 }
 
 TEST_SUITE("fsi_restart") {
   TEST_CASE("a run stopped at a checkpoint and restarted matches the uninterrupted run bit for bit") {
     namespace fs = std::filesystem;
-    const fs::path root = fs::temp_directory_path() / "piezoflag_restart_test";
-    fs::remove_all(root);
+    const TempDir tmp("fsi_restart");
+    const fs::path& root = tmp.path;
     Params p = parse_case(kFlagCase, "case.toml",
                           {"coupling.checkpoint_dt=0.25", "run.field_dt=0.2", "run.t_end=0.8"});
     CHECK(run_fsi_case(p, root / "a", false) == 0);
@@ -311,17 +311,13 @@ TEST_SUITE("fsi_restart") {
     CHECK(run_fsi_case(p, root / "b", false, 0.4) == 3);
     CHECK(fs::exists(root / "b" / "checkpoint.h5"));
     CHECK(restart_fsi_case(root / "b", false) == 0);
-    const auto text = [](const fs::path& f) {
-      std::ifstream in(f);
-      return std::string(std::istreambuf_iterator<char>(in), {});
-    };
-    const std::string a = text(root / "a" / "timeseries.csv"), b = text(root / "b" / "timeseries.csv");
+    const std::string a = read_text(root / "a" / "timeseries.csv"),
+                      b = read_text(root / "b" / "timeseries.csv");
     CHECK(a.size() > 1000);
     CHECK(a == b);
     // A restart needs a checkpoint: a run without one is refused with the reason.
     CHECK_THROWS_WITH_AS(restart_fsi_case(root / "nowhere", false), doctest::Contains("no such"),
                          InputError);
-    fs::remove_all(root);
   }
 }
 

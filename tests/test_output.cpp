@@ -1,6 +1,8 @@
 // Output writers: timeseries.csv, summary.json, fields.h5 (DESIGN.md §6).
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include "output/fields_h5.hpp"
 #include "output/line_probe_csv.hpp"
 #include "output/summary_json.hpp"
@@ -10,13 +12,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -25,24 +24,11 @@
 
 namespace fs = std::filesystem;
 using namespace piezoflag;
+using piezoflag::testing::read_lines;
+using piezoflag::testing::read_text;
+using piezoflag::testing::TempDir;
 
 namespace {
-
-/// A fresh directory under the system temp dir, removed with everything in it.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
-    path = fs::temp_directory_path() /
-           ("piezoflag_test_output_" + std::to_string(stamp) + "_" + std::to_string(counter++));
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-};
 
 std::vector<std::string> split(const std::string& line, char sep) {
   std::vector<std::string> out;
@@ -51,14 +37,6 @@ std::vector<std::string> split(const std::string& line, char sep) {
   while (std::getline(ss, item, sep))
     out.push_back(item);
   return out;
-}
-
-std::vector<std::string> read_lines(const fs::path& p) {
-  std::ifstream in(p);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);)
-    lines.push_back(line);
-  return lines;
 }
 
 bool close_rel(double a, double b, double rel = 1e-12) {
@@ -108,11 +86,6 @@ std::vector<double> uniform(std::size_t n, double offset, double h) {
   for (std::size_t i = 0; i < n; ++i)
     v[i] = offset + h * static_cast<double>(i);
   return v;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 std::size_t count_of(const std::string& text, std::string_view what) {
@@ -196,7 +169,7 @@ bool python_parses_xmf(const fs::path& xmf, std::size_t want_grids) {
 TEST_SUITE("output") {
 
   TEST_CASE("TimeSeriesCsv writes the header and rows that read back exactly") {
-    TempDir dir;
+    TempDir dir("output");
     const auto file = dir.path / "timeseries.csv";
     std::vector<std::vector<double>> rows;
     {
@@ -235,7 +208,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("TimeSeriesCsv flush() puts rows on disk while the writer is open") {
-    TempDir dir;
+    TempDir dir("output");
     const auto file = dir.path / "ts.csv";
     output::TimeSeriesCsv csv(file, {"t", "a"});
     const double row[] = {1.5, std::numeric_limits<double>::quiet_NaN()};
@@ -248,7 +221,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("TimeSeriesCsv rejects a wrong row length and bad paths and names") {
-    TempDir dir;
+    TempDir dir("output");
     output::TimeSeriesCsv csv(dir.path / "ts.csv", {"t", "a", "b"});
     const std::vector<double> short_row{1.0, 2.0};
     const std::vector<double> long_row{1.0, 2.0, 3.0, 4.0};
@@ -263,7 +236,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("write_json_atomically leaves no .tmp and parses back") {
-    TempDir dir;
+    TempDir dir("output");
     const auto file = dir.path / "summary.json";
     nlohmann::json j;
     j["status"] = "complete";
@@ -294,7 +267,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("FieldsH5 writes snapshots that read back with the HDF5 API") {
-    TempDir dir;
+    TempDir dir("output");
     const auto file = dir.path / "fields.h5";
     const std::size_t n_seg = 6;
     const auto s = uniform(n_seg + 1, 0.0, 1.0 / n_seg);
@@ -362,7 +335,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("FieldsH5 rejects size mismatches and reports bad paths") {
-    TempDir dir;
+    TempDir dir("output");
     const std::size_t n_seg = 4;
     const auto s = uniform(n_seg + 1, 0.0, 0.25);
     const auto s_mid = uniform(n_seg, 0.125, 0.25);
@@ -388,7 +361,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("FieldsH5 without a beam holds grid snapshots that read back, with an .xmf") {
-    TempDir dir;
+    TempDir dir("output");
     const auto file = dir.path / "fields.h5";
     // nx != ny and a stretched x axis, so a transposed layout cannot pass.
     const std::vector<double> xc{-1.5, -0.5, 0.25, 0.75, 2.0};
@@ -494,7 +467,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("FieldsH5 grid: bad snapshots and calls throw and write nothing") {
-    TempDir dir;
+    TempDir dir("output");
     const std::vector<double> xc{0.0, 1.0, 2.0};
     const std::vector<double> yc{0.0, 0.5};
     auto h5 = output::FieldsH5::without_beam(dir.path / "fields.h5");
@@ -548,7 +521,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("FieldsH5 beam file also takes a grid; a new file removes a stale .xmf") {
-    TempDir dir;
+    TempDir dir("output");
     const auto file = dir.path / "fields.h5";
     std::ofstream(dir.path / "fields.xmf") << "<Xdmf>old run</Xdmf>\n";
     const std::size_t n_seg = 4;
@@ -573,7 +546,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("write_line_probe writes x,y,u,v,p that read back exactly, atomically") {
-    TempDir dir;
+    TempDir dir("output");
     LineSample s;
     s.name = "wake_x2";
     for (int i = 0; i < 7; ++i) {
@@ -609,7 +582,7 @@ TEST_SUITE("output") {
   }
 
   TEST_CASE("write_line_probe rejects bad names, ragged samples and unwritable directories") {
-    TempDir dir;
+    TempDir dir("output");
     const LineSample good{"probe", {0.0, 1.0}, {0.0, 0.0}, {1.0, 1.0}, {0.0, 0.0}, {0.5, 0.4}};
     for (const char* name : {"", "../up", "a/b", ".hidden", "a b", "x,y"}) {
       INFO("name '" << name << "'");

@@ -16,9 +16,13 @@
 #include "validation/cases.hpp"
 #include "validation/measurements.hpp"
 
+#include "test_helpers.hpp"
+
 using namespace piezoflag;
 using namespace piezoflag::analysis;
 namespace fs = std::filesystem;
+using piezoflag::testing::read_json;
+using piezoflag::testing::TempDir;
 
 namespace {
 
@@ -35,19 +39,6 @@ template <class F> History sample(double t_end, double dt, F f) {
     h.y.push_back(f(t));
   }
   return h;
-}
-
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name) : path(fs::temp_directory_path() / name) {
-    fs::remove_all(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
-
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
 }
 
 } // namespace
@@ -102,7 +93,7 @@ TEST_SUITE("run_analysis") {
       const double period = 2 * kPi / omega;
       p.run.t_end = 12 * period;
       p.run.field_dt = period / 32;
-      TempDir dir("piezoflag_test_analyze");
+      TempDir dir("analyze");
       REQUIRE(run_case(p, dir.path, false) == 0);
       const nlohmann::json j = analyze_run(dir.path);
       const analysis::AnalyzeOptions o;
@@ -162,7 +153,7 @@ TEST_SUITE("run_analysis") {
     CHECK_THROWS_AS(analyze_run("/nonexistent/run/dir"), InputError);
     Params p = validation::heave_case(3.3, 0.0, 16);
     p.run.t_end = 4.0;
-    TempDir dir("piezoflag_test_analyze_bad");
+    TempDir dir("analyze_bad");
     REQUIRE(run_case(p, dir.path, false) == 0);
     AnalyzeOptions o;
     o.from = 100.0;
@@ -207,18 +198,18 @@ TEST_SUITE("run_analysis") {
     };
     // Linear theory: K y'''' = -Fr gives the tip y = -Fr / (8 K).
     SUBCASE("no load: straight") {
-      const auto [mode, d] = mode_of(sag_case(1.0, 0.0), "piezoflag_mode_straight");
+      const auto [mode, d] = mode_of(sag_case(1.0, 0.0), "mode_straight");
       CHECK(mode == "straight");
       CHECK(std::abs(d) < 1e-9);
     }
     SUBCASE("light load: small deflection, by the linear theory") {
-      const auto [mode, d] = mode_of(sag_case(1.0, 1.6), "piezoflag_mode_small");
+      const auto [mode, d] = mode_of(sag_case(1.0, 1.6), "mode_small");
       CHECK(mode == "small-deflection");
       // -0.2 by the linear theory; the geometric nonlinearity shortens it by a few percent.
       CHECK(d == doctest::Approx(-0.2).epsilon(0.05));
     }
     SUBCASE("heavy load: large deflection") {
-      const auto [mode, d] = mode_of(sag_case(0.05, 1.0), "piezoflag_mode_large");
+      const auto [mode, d] = mode_of(sag_case(0.05, 1.0), "mode_large");
       CHECK(mode == "large-deflection");
       CHECK(d < -0.5);
     }
@@ -227,7 +218,7 @@ TEST_SUITE("run_analysis") {
       p.flag.heave.amplitude = 0.02; // tip p2p ~ 2 A |Y| ~ 0.3 > the 0.1 flutter threshold
       p.flag.heave.start = HeaveStart::Harmonic;
       p.run.t_end = 20;
-      const auto [mode, d] = mode_of(p, "piezoflag_mode_heave");
+      const auto [mode, d] = mode_of(p, "mode_heave");
       CHECK(mode == "symmetric-flutter");
     }
   }

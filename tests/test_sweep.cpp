@@ -5,10 +5,11 @@
 // tested end to end by tests/cli/sweep.sh.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <initializer_list>
 #include <limits>
 #include <random>
 #include <string>
@@ -17,7 +18,6 @@
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
-#include <unistd.h>
 
 #include "config.hpp"
 #include "piezoflag/errors.hpp"
@@ -26,6 +26,8 @@
 
 using namespace piezoflag;
 using namespace piezoflag::sweep;
+using piezoflag::testing::check_contains;
+using piezoflag::testing::TempDir;
 
 namespace {
 
@@ -51,31 +53,12 @@ std::string error_of(const std::string& text, bool resolve = false) {
   return {};
 }
 
-void check_contains(const std::string& message, std::initializer_list<const char*> parts) {
-  for (const char* part : parts) {
-    INFO("message: " << message);
-    CHECK_MESSAGE(message.find(part) != std::string::npos, "missing: " << std::string(part));
-  }
-}
-
 std::vector<std::string> values_of(const SweepSpec& spec, std::size_t key) {
   std::vector<std::string> v;
   for (const SweepCase& c : spec.cases)
     v.push_back(c.varied.at(key).value);
   return v;
 }
-
-/// A fresh empty directory under the system temp folder, removed at scope end.
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() /
-             ("piezoflag_sweep_" + name + "_" + std::to_string(getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 void write_file(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
@@ -354,7 +337,7 @@ circuit.omega0 = 3.0
   }
 
   TEST_CASE("results: analysis.json first, summary.json for the rest, missing cells empty") {
-    TempDir tmp("results");
+    TempDir tmp("sweep_results");
     const fs::path a = tmp.path / "a", b = tmp.path / "b", c = tmp.path / "c";
     fs::create_directories(a), fs::create_directories(b), fs::create_directories(c);
     write_file(a / "summary.json",
@@ -420,7 +403,7 @@ circuit.omega0 = 3.0
     moved.solver.rtol *= 1.0000001; // any resolved value counts, not just the overrides
     CHECK(case_hash(moved) != case_hash(ps[0]));
 
-    TempDir tmp("resume");
+    TempDir tmp("sweep_resume");
     const std::string h = case_hash(ps[0]);
     CHECK_FALSE(case_is_complete(tmp.path, h)); // nothing there
     write_file(tmp.path / "summary.json", R"({"status": "complete"})");

@@ -1,0 +1,73 @@
+// What the test sources share: a fresh temporary directory and small file readers.
+#pragma once
+
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <iterator>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include <unistd.h>
+
+namespace piezoflag::testing {
+
+/// A fresh, empty directory under the system temp directory, named after `tag`, this
+/// process and a per-process count (so that concurrent test runs and several TempDirs in
+/// one test never share one), removed with everything in it at scope end.
+struct TempDir {
+  std::filesystem::path path;
+
+  explicit TempDir(std::string_view tag = "tmp") {
+    static std::atomic<int> counter{0};
+    path = std::filesystem::temp_directory_path() /
+           ("piezoflag_test_" + std::string(tag) + "_" + std::to_string(::getpid()) + "_" +
+            std::to_string(counter++));
+    std::filesystem::remove_all(path); // left over by a crashed process of the same pid
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+/// The whole file, byte for byte ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// The file's lines, without their line ends (none when it cannot be read).
+inline std::vector<std::string> read_lines(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);)
+    lines.push_back(line);
+  return lines;
+}
+
+/// The file parsed as JSON; the file must open.
+inline nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  REQUIRE(in.good());
+  return nlohmann::json::parse(in);
+}
+
+/// Every substring must occur in the message (reported one by one on failure).
+inline void check_contains(const std::string& message, std::initializer_list<const char*> parts) {
+  for (const char* part : parts) {
+    INFO("message: " << message);
+    CHECK_MESSAGE(message.find(part) != std::string::npos, "missing: " << std::string(part));
+  }
+}
+
+} // namespace piezoflag::testing
