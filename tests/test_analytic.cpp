@@ -4,6 +4,8 @@
 // (A4, A10), and against energy balances.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include "validation/analytic.hpp"
 
 #include <algorithm>
@@ -49,7 +51,7 @@ double signal(cplx Z, double omega, double t) { return (Z * std::exp(I * omega *
 
 } // namespace
 
-TEST_SUITE("analytic") {
+TEST_SUITE("analytic" * piezoflag::testing::unit) {
 
   TEST_CASE("heave: K_eff and H follow the circuit equations in the time domain") {
     // Take the harmonic v, y_ss, phi at one point as real time signals and check the

@@ -2,6 +2,8 @@
 // differences, the initial shapes' inextensibility, and the consistent initial state.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <random>
 
@@ -80,7 +82,7 @@ void check_jacobian(const Params& p) {
 
 } // namespace
 
-TEST_SUITE("beam") {
+TEST_SUITE("beam" * piezoflag::testing::unit) {
   TEST_CASE("analytic Jacobian matches central finite differences") {
     check_jacobian(generic_case(Ends::ClampedFree, Orientation::Inverted));
     check_jacobian(generic_case(Ends::ClampedFree, Orientation::Regular));

@@ -2,6 +2,8 @@
 
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -217,7 +219,7 @@ std::string ns_case(std::string_view fluid_keys, std::string_view tables = "") {
 
 } // namespace
 
-TEST_SUITE("config") {
+TEST_SUITE("config" * piezoflag::testing::unit) {
 
   TEST_CASE("an empty case gives the defaults of params.hpp") {
     check_same(parse_case("", "empty.toml"), Params{});

@@ -58,7 +58,7 @@ std::string input_error(const DesignOptions& o) {
 
 } // namespace
 
-TEST_SUITE("design") {
+TEST_SUITE("design" * piezoflag::testing::validation) {
 
   TEST_CASE("(4.5): both branches at Pythagorean zeta, and the printed form") {
     // sqrt(1 + z^2) is rational at z = 3/4, 4/3, 5/12 (triples 3-4-5, 5-12-13), so

@@ -3,6 +3,8 @@
 // power checked against the circuit ODE integrated in time (RK4), for RC and RLC.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include "analysis/dmd.hpp"
 #include "piezoflag/errors.hpp"
 
@@ -154,7 +156,7 @@ double total_mode_power(const DmdResult& r, const ModeEnergyCircuit& c, double d
 
 } // namespace
 
-TEST_SUITE("dmd") {
+TEST_SUITE("dmd" * piezoflag::testing::unit) {
 
   TEST_CASE("three waves and a mean: frequencies, growth rates, amplitudes, shapes") {
     const int n = 80, m = 600;
@@ -460,7 +462,7 @@ TEST_SUITE("dmd") {
   }
 }
 
-TEST_SUITE("dmd") {
+TEST_SUITE("dmd" * piezoflag::testing::unit) {
   TEST_CASE("weighted mode power: uniform weights reproduce ds, the clamp's half weight counts") {
     using namespace piezoflag::analysis;
     // A standing wave phi(s) cos(w t) on 41 nodes: one delay gives the oscillating pair.

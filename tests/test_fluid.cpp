@@ -3,6 +3,8 @@
 // immersed-boundary delta function's moment and adjoint properties.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <random>
 #include <vector>
@@ -55,7 +57,7 @@ double solver_error(FluidSolverKind kind, const SymOp1D& ox, const SymOp1D& oy, 
 
 } // namespace
 
-TEST_SUITE("fluid_unit") {
+TEST_SUITE("fluid_unit" * piezoflag::testing::unit) {
 
   TEST_CASE("the stretched axis: a uniform block of exactly h, one bounded ratio outside") {
     const Axis a = build_axis(stretched(-8, 20, 500, -0.5, 2.5, 0.011), 1.1, false, "fluid.x");

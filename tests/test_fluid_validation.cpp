@@ -26,7 +26,7 @@ void check_report(const Report& rep) {
 }
 } // namespace
 
-TEST_SUITE("fluid_taylor_green") {
+TEST_SUITE("fluid_taylor_green" * piezoflag::testing::validation) {
   TEST_CASE("Taylor-Green vortex: second order in space and time, divergence-free to round-off") {
     // Orders >= 1.8 (the rows carry the bound); the space errors are against the exact decay
     // e^{-2t/Re}, the time errors against the semi-discrete decay (README "Fluid").
@@ -50,7 +50,7 @@ TEST_SUITE("fluid_taylor_green") {
   }
 }
 
-TEST_SUITE("fluid_cavity") {
+TEST_SUITE("fluid_cavity" * piezoflag::testing::validation) {
   TEST_CASE("cavity from rest: fdm and cholmod agree, factored differs by O(dt^2)") {
     // Walls on all sides (Dirichlet and Neumann ends, a singular Poisson problem), 200 steps
     // at a fixed dt: the two exact solvers must give the same flow to round-off.
@@ -80,13 +80,13 @@ TEST_SUITE("fluid_cavity") {
   }
 }
 
-TEST_SUITE("fluid_channel") {
+TEST_SUITE("fluid_channel" * piezoflag::testing::validation) {
   TEST_CASE("plane Poiseuille flow: the steady parabola to discretization accuracy") {
     check_report(channel_report());
   }
 }
 
-TEST_SUITE("fluid_cavity") {
+TEST_SUITE("fluid_cavity" * piezoflag::testing::validation) {
   TEST_CASE("lid-driven cavity Re = 100 and 1000 on 128 x 128: within 2% of Ghia et al.") {
     for (int re : {100, 1000}) {
       CAPTURE(re);
@@ -95,7 +95,7 @@ TEST_SUITE("fluid_cavity") {
   }
 }
 
-TEST_SUITE("fluid_freestream") {
+TEST_SUITE("fluid_freestream" * piezoflag::testing::validation) {
   TEST_CASE("an empty freestream on the stretched default grid stays uniform") {
     // The paper's 500 x 400 grid (ratios ~1.03-1.04), inflow, convective outflow, free slip.
     Params p;
@@ -166,7 +166,7 @@ TEST_SUITE("fluid_freestream") {
   }
 }
 
-TEST_SUITE("slow") {
+TEST_SUITE("slow" * piezoflag::testing::slow) {
   TEST_CASE("lid-driven cavity on 256 x 256: still within 2% of Ghia et al.") {
     // Not closer than on 128 x 128 everywhere: Ghia's own 129 x 129 solution differs from
     // converged spectral ones by up to 1.2% at Re = 1000 (Botella & Peyret 1998: v_min

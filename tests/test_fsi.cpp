@@ -78,7 +78,7 @@ spacing = 0.02
 
 } // namespace
 
-TEST_SUITE("fsi_unit") {
+TEST_SUITE("fsi_unit" * piezoflag::testing::unit) {
   TEST_CASE("the kernel response: diagonal (3/8)^2 w / h^2 anywhere, symmetric Gram, zero far") {
     auto flow = make_flow_solver(small_stream());
     // Peskin's 4-point kernel has sum_j phi(r - j)^2 = 3/8 for every shift r, so the
@@ -184,7 +184,7 @@ iteration_tol = 1e-5
   }
 }
 
-TEST_SUITE("fsi_cylinder") {
+TEST_SUITE("fsi_cylinder" * piezoflag::testing::validation) {
   TEST_CASE("cylinder, Re 100, h = D/20: Cd, lift and St within the published spread") {
     // The coarse grid (CI) may sit outside the spread by half its width; the full check
     // (h = D/40, t = 150) is `piezoflag validate cylinder --re 100` (slow suite).
@@ -197,7 +197,7 @@ TEST_SUITE("fsi_cylinder") {
   }
 }
 
-TEST_SUITE("fsi_flag") {
+TEST_SUITE("fsi_flag" * piezoflag::testing::validation) {
   TEST_CASE("piezoelectric inverted flag in a stream: it deflects, and the work balances") {
     const Params p = parse_case(kFlagCase, "case.toml");
     const FsiOutput out = simulate_fsi(p);
@@ -225,7 +225,7 @@ TEST_SUITE("fsi_flag") {
   }
 }
 
-TEST_SUITE("fsi_flag") {
+TEST_SUITE("fsi_flag" * piezoflag::testing::validation) {
   TEST_CASE("the structure-force iteration converges each step, keeps the work balance, and converges in dt") {
     // tip_y at exactly t (runs end at the first step past t_end): linear between samples.
     const auto tip_at = [](const FsiOutput& o, double t) {
@@ -276,7 +276,7 @@ TEST_SUITE("fsi_flag") {
   }
 }
 
-TEST_SUITE("fsi_flag") {
+TEST_SUITE("fsi_flag" * piezoflag::testing::validation) {
   TEST_CASE("a diverging coupling stops at once with the time, the body and the point, partial") {
     namespace fs = std::filesystem;
     // A limit below any real slip stands in for a blow-up: the same path, in one step.
@@ -298,7 +298,7 @@ TEST_SUITE("fsi_flag") {
   }
 }
 
-TEST_SUITE("fsi_restart") {
+TEST_SUITE("fsi_restart" * piezoflag::testing::validation) {
   TEST_CASE("a run stopped at a checkpoint and restarted matches the uninterrupted run bit for bit") {
     namespace fs = std::filesystem;
     const TempDir tmp("fsi_restart");
@@ -321,7 +321,7 @@ TEST_SUITE("fsi_restart") {
   }
 }
 
-TEST_SUITE("slow") {
+TEST_SUITE("slow" * piezoflag::testing::slow) {
   TEST_CASE("hard cases in the flow run to their end: K* = 0.1, K* = 0.4, beta = 100, omega0 = 10") {
     struct Hard {
       double k, beta, omega0;

@@ -3,6 +3,8 @@
 // against the published tables, and the deviation helpers on synthetic profiles.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include "validation/ghia.hpp"
 
 #include <algorithm>
@@ -51,7 +53,7 @@ void check_shape(const CentrelineProfile& p) {
 
 } // namespace
 
-TEST_SUITE("ghia") {
+TEST_SUITE("ghia" * piezoflag::testing::unit) {
 
   TEST_CASE("the tabulated Reynolds numbers are 100 and 1000") {
     CHECK(ghia1982_reynolds() == std::vector<int>{100, 1000});

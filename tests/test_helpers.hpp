@@ -1,4 +1,19 @@
-// What the test sources share: a fresh temporary directory and small file readers.
+// What the test sources share: the label of each test suite (which ctest reads), a fresh
+// temporary directory and small file readers.
+//
+// Labels. Every TEST_SUITE names its ctest label as a decorator:
+//
+//   TEST_SUITE("design" * piezoflag::testing::validation) { ... }
+//
+// `piezoflag_tests --list-labelled-suites` (tests/test_main.cpp) prints one "suite label"
+// line per suite and fails on a suite without a label, on two different labels for one
+// suite, and on a test case outside any suite; tests/add_suites.cmake turns the lines into
+// one ctest entry per suite, `piezoflag_tests --test-suite=SUITE`, with that label. A suite
+// may open several TEST_SUITE blocks; each should carry the (same) label.
+//
+//   unit        seconds, no simulation to speak of   (in CI: `ctest -LE slow`)
+//   validation  runs simulations, seconds to minutes (in CI)
+//   slow        long runs                            (left out of CI: `ctest -L slow`)
 #pragma once
 
 #include <doctest/doctest.h>
@@ -17,6 +32,31 @@
 #include <unistd.h>
 
 namespace piezoflag::testing {
+
+/// One TEST_SUITE block's label, as its decorators recorded it.
+struct SuiteLabelRecord {
+  std::string suite;
+  std::string label;
+};
+
+/// Every (suite, label) pair recorded so far, in registration order (one per block).
+inline std::vector<SuiteLabelRecord>& suite_label_records() {
+  static std::vector<SuiteLabelRecord> records;
+  return records;
+}
+
+/// A doctest decorator for TEST_SUITE: records the suite's label. doctest applies a
+/// suite's decorators the first time one of its test cases registers (before main).
+struct SuiteLabel {
+  const char* name;
+  void fill(doctest::detail::TestSuite& suite) const {
+    suite_label_records().push_back({suite.m_test_suite ? suite.m_test_suite : "", name});
+  }
+};
+
+inline constexpr SuiteLabel unit{"unit"};
+inline constexpr SuiteLabel validation{"validation"};
+inline constexpr SuiteLabel slow{"slow"};
 
 /// A fresh, empty directory under the system temp directory, named after `tag`, this
 /// process and a per-process count (so that concurrent test runs and several TempDirs in

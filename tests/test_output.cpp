@@ -166,7 +166,7 @@ bool python_parses_xmf(const fs::path& xmf, std::size_t want_grids) {
 
 } // namespace
 
-TEST_SUITE("output") {
+TEST_SUITE("output" * piezoflag::testing::unit) {
 
   TEST_CASE("TimeSeriesCsv writes the header and rows that read back exactly") {
     TempDir dir("output");

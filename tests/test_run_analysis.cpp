@@ -43,7 +43,7 @@ template <class F> History sample(double t_end, double dt, F f) {
 
 } // namespace
 
-TEST_SUITE("run_analysis") {
+TEST_SUITE("run_analysis" * piezoflag::testing::validation) {
   TEST_CASE("the transient's end is found where the cycles settle") {
     // Amplitude 1 - e^{-t/8}: cycles settle to 5% once e^{-t/8} < ~0.05, i.e. t ~ 24.
     const History h = sample(150.0, 0.02, [](double t) {
@@ -169,7 +169,7 @@ TEST_SUITE("run_analysis") {
   }
 }
 
-TEST_SUITE("run_analysis") {
+TEST_SUITE("run_analysis" * piezoflag::testing::validation) {
   TEST_CASE("response modes of structure-only runs whose state physics fixes") {
     // A regular cantilever (clamp at x = 0), no fluid, gravity across it, Kelvin-Voigt
     // damping so that the release's vibration dies out; released straight.

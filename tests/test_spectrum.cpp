@@ -1,6 +1,8 @@
 // The dominant-frequency estimator (src/analysis/spectrum.hpp).
 #include <cmath>
 #include <doctest/doctest.h>
+
+#include "test_helpers.hpp"
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -24,7 +26,7 @@ std::vector<double> tone(double omega, double dt, int n, double phase = 0.3, dou
 
 } // namespace
 
-TEST_SUITE("spectrum") {
+TEST_SUITE("spectrum" * piezoflag::testing::unit) {
   TEST_CASE("a tone between bins is found far better than the bin width") {
     // 8.37 periods in the record: the tone sits between FFT bins on purpose.
     const double dt = 0.05, omega = 0.7314;

@@ -64,7 +64,7 @@ void write_file(const fs::path& path, const std::string& text) { std::ofstream(p
 
 } // namespace
 
-TEST_SUITE("sweep_unit") {
+TEST_SUITE("sweep_unit" * piezoflag::testing::unit) {
 
   TEST_CASE("linear ranges: exact ends, count, equal steps to rounding") {
     for (auto [from, to, n] : {std::tuple{0.5, 30.0, 40}, {-1.0, 1.0, 7}, {3.0, -2.5, 12}}) {

@@ -2,6 +2,8 @@
 // non-uniform samples; window averages of cumulative integrals; mode classification.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include "analysis/response_mode.hpp"
 #include "analysis/time_series.hpp"
 
@@ -37,7 +39,7 @@ template <class F> std::vector<double> sample(const std::vector<double>& t, F f)
 
 } // namespace
 
-TEST_SUITE("time_series") {
+TEST_SUITE("time_series" * piezoflag::testing::unit) {
 
   TEST_CASE("coarse sine with a transient: omega to 1e-4, p2p and mean to 1e-3") {
     // ~20 samples per period (20.37, so that the sampling phase differs from crossing to

@@ -3,6 +3,8 @@
 // in src/validation/analytic.* and tested there.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -56,7 +58,7 @@ void check_hard_case(const Params& p) {
 
 } // namespace
 
-TEST_SUITE("pinned_pinned") {
+TEST_SUITE("pinned_pinned" * piezoflag::testing::validation) {
   TEST_CASE("free vibration of the simply supported piezoelectric beam (paper A.2.2)") {
     // N = 150, t in [0, 20]. Against the semi-discrete exact solution the error is the
     // time-integration error (rtol 1e-8); against the continuous one it adds the O(ds^2)
@@ -77,7 +79,7 @@ TEST_SUITE("pinned_pinned") {
   }
 }
 
-TEST_SUITE("forced_heave") {
+TEST_SUITE("forced_heave" * piezoflag::testing::validation) {
   // |y_tip|/A of the steady state from time-domain runs started in the exact harmonic
   // state (so the nearly undamped RLC first mode needs no 1e5-long settling), measured by
   // a least-squares fit at the forcing frequency over whole periods. Tolerance 2%: with
@@ -118,7 +120,7 @@ TEST_SUITE("forced_heave") {
   }
 }
 
-TEST_SUITE("energy") {
+TEST_SUITE("energy" * piezoflag::testing::validation) {
   // The semi-discrete system keeps dE/dt = P_in - P_r exactly (README "Energy"); what is
   // left is the integrator's error, which shrinks with the tolerance.
   TEST_CASE("heaving clamp, RC: e_mech + e_elec + w_r - w_in is constant") {
@@ -181,7 +183,7 @@ TEST_SUITE("energy") {
   }
 }
 
-TEST_SUITE("convergence") {
+TEST_SUITE("convergence" * piezoflag::testing::validation) {
   TEST_CASE("second order in 1/N: pinned-pinned against the continuous exact solution") {
     std::vector<double> err;
     for (int n : {16, 32, 64}) {
@@ -271,7 +273,7 @@ TEST_SUITE("convergence") {
   }
 }
 
-TEST_SUITE("large_deflection") {
+TEST_SUITE("large_deflection" * piezoflag::testing::validation) {
   TEST_CASE("clamped-free beam under gravity released from an arc (paper A.1, no fluid)") {
     Params p;
     p.run.t_end = 5.0;
@@ -300,7 +302,7 @@ TEST_SUITE("large_deflection") {
   }
 }
 
-TEST_SUITE("hard_cases") {
+TEST_SUITE("hard_cases" * piezoflag::testing::validation) {
   TEST_CASE("stiff circuits: beta = 0.01 and beta = 100 with omega0 = 10") {
     for (double beta : {0.01, 100.0}) {
       Params p = arc_release(1.0, 5.0);
@@ -336,7 +338,7 @@ TEST_SUITE("hard_cases") {
   }
 }
 
-TEST_SUITE("slow") {
+TEST_SUITE("slow" * piezoflag::testing::slow) {
   TEST_CASE("forced heave at N = 200, rtol 1e-7: amplification within 1%") {
     // Second-mode frequency error 4.2/N^2 ~ 1e-4 at N = 200: |y_tip| moves by < 0.2% at
     // these frequencies; the time error at rtol 1e-7 is ~1e-4.
@@ -373,7 +375,7 @@ TEST_SUITE("slow") {
   }
 }
 
-TEST_SUITE("slow") {
+TEST_SUITE("slow" * piezoflag::testing::slow) {
   TEST_CASE("undamped release from an arc: correct but slow (IDA resolves the top modes)") {
     // The same scene as the hard cases with eta = 0: every discrete mode up to
     // omega ~ 4.5e4 is excited and kept, so h ~ 3e-7 (1.5e6 steps to t = 0.5, ~2 min).
