@@ -8,7 +8,10 @@ file(GLOB PIEZOFLAG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/t
 add_executable(piezoflag_tests ${PIEZOFLAG_TEST_SOURCES})
 target_link_libraries(piezoflag_tests PRIVATE piezoflag_core doctest::doctest)
 target_compile_definitions(piezoflag_tests PRIVATE
-  PIEZOFLAG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+  PIEZOFLAG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  PIEZOFLAG_EXECUTABLE="$<TARGET_FILE:piezoflag>")
+# The `examples` suite runs the command-line program.
+add_dependencies(piezoflag_tests piezoflag)
 
 # ctest includes this file each time it reads the tests (ctest -N too), so the entries
 # always match the binary that was built.

@@ -1,5 +1,5 @@
 // What the test sources share: the label of each test suite (which ctest reads), a fresh
-// temporary directory and small file readers.
+// temporary directory, small file readers, and a way to run the piezoflag executable.
 //
 // Labels. Every TEST_SUITE names its ctest label as a decorator:
 //
@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -29,7 +30,12 @@
 #include <system_error>
 #include <vector>
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+extern char** environ;
 
 namespace piezoflag::testing {
 
@@ -108,6 +114,30 @@ inline void check_contains(const std::string& message, std::initializer_list<con
     INFO("message: " << message);
     CHECK_MESSAGE(message.find(part) != std::string::npos, "missing: " << std::string(part));
   }
+}
+
+/// Runs `argv` (argv[0] a path, no shell) with stdout and stderr into `log`; the exit
+/// status, 128 + the signal for a killed process, or -1 when it could not be started.
+inline int run_command(const std::vector<std::string>& argv, const std::filesystem::path& log) {
+  std::vector<char*> args;
+  for (const std::string& a : argv)
+    args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = 0;
+  const int err = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (err != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return -1;
 }
 
 } // namespace piezoflag::testing
