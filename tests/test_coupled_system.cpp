@@ -8,6 +8,8 @@
 // the structure's substeps, the force iteration and both integrators.
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <map>
 #include <memory>
@@ -119,7 +121,7 @@ FsiOutput run_in_rigid_medium(const std::vector<std::string>& set, double dt) {
 
 } // namespace
 
-TEST_SUITE("coupled_system") {
+TEST_SUITE("coupled_system" * piezoflag::testing::unit) {
   TEST_CASE("a fake fluid through the door: a cantilever on the feedback's Winkler foundation") {
     // lambda_1 of a clamped-free beam: the first root of cos(l) cosh(l) = -1.
     const double lambda1 = 1.8751040687119611, K = 0.25, a = 5.0, m = 1.0;

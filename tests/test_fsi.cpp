@@ -3,10 +3,10 @@
 // cylinder against published data; a piezoelectric inverted flag's energy bookkeeping).
 #include <doctest/doctest.h>
 
+#include "test_helpers.hpp"
+
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <numbers>
 #include <vector>
 
@@ -19,6 +19,8 @@
 #include "validation/fsi_cases.hpp"
 
 using namespace piezoflag;
+using piezoflag::testing::read_text;
+using piezoflag::testing::TempDir;
 
 namespace {
 
@@ -77,7 +79,7 @@ spacing = 0.02
 
 } // namespace
 
-TEST_SUITE("fsi_unit") {
+TEST_SUITE("fsi_unit" * piezoflag::testing::unit) {
   TEST_CASE("the kernel response: diagonal (3/8)^2 w / h^2 anywhere, symmetric Gram, zero far") {
     auto flow = make_fluid_model(small_stream());
     // Peskin's 4-point kernel has sum_j phi(r - j)^2 = 3/8 for every shift r, so the
@@ -183,7 +185,7 @@ iteration_tol = 1e-5
   }
 }
 
-TEST_SUITE("fsi_cylinder") {
+TEST_SUITE("fsi_cylinder" * piezoflag::testing::validation) {
   TEST_CASE("cylinder, Re 100, h = D/20: Cd, lift and St within the published spread") {
     // The coarse grid (CI) may sit outside the spread by half its width; the full check
     // (h = D/40, t = 150) is `piezoflag validate cylinder --re 100` (slow suite).
@@ -196,7 +198,7 @@ TEST_SUITE("fsi_cylinder") {
   }
 }
 
-TEST_SUITE("fsi_flag") {
+TEST_SUITE("fsi_flag" * piezoflag::testing::validation) {
   TEST_CASE("piezoelectric inverted flag in a stream: it deflects, and the work balances") {
     const Params p = parse_case(kFlagCase, "case.toml");
     const FsiOutput out = simulate_fsi(p);
@@ -224,7 +226,7 @@ TEST_SUITE("fsi_flag") {
   }
 }
 
-TEST_SUITE("fsi_flag") {
+TEST_SUITE("fsi_flag" * piezoflag::testing::validation) {
   TEST_CASE("the structure-force iteration converges each step, keeps the work balance, and converges in dt") {
     // tip_y at exactly t (runs end at the first step past t_end): linear between samples.
     const auto tip_at = [](const FsiOutput& o, double t) {
@@ -275,7 +277,7 @@ TEST_SUITE("fsi_flag") {
   }
 }
 
-TEST_SUITE("fsi_flag") {
+TEST_SUITE("fsi_flag" * piezoflag::testing::validation) {
   TEST_CASE("a diverging coupling stops at once with the time, the body and the point, partial") {
     namespace fs = std::filesystem;
     // A limit below any real slip stands in for a blow-up: the same path, in one step.
@@ -288,22 +290,20 @@ TEST_SUITE("fsi_flag") {
     CHECK(out.reason.find("coupling.max_slip = 1e-09") != std::string::npos);
     REQUIRE(out.rows.size() == 2); // t = 0 and the diverged state
     CHECK(out.series("slip").back() > 1e-9);
-    const fs::path dir = fs::temp_directory_path() / "piezoflag_diverge_test";
-    fs::remove_all(dir);
+    const TempDir tmp("fsi_diverge");
+    const fs::path dir = tmp.path / "run";
     CHECK(run_fsi_case(p, dir, false) == 3);
-    std::ifstream in(dir / "summary.json");
-    const std::string text(std::istreambuf_iterator<char>(in), {});
+    const std::string text = read_text(dir / "summary.json");
     CHECK(text.find("\"partial\"") != std::string::npos);
     CHECK(text.find("diverged") != std::string::npos);
-    fs::remove_all(dir);
   }
 }
 
-TEST_SUITE("fsi_restart") {
+TEST_SUITE("fsi_restart" * piezoflag::testing::validation) {
   TEST_CASE("a run stopped at a checkpoint and restarted matches the uninterrupted run bit for bit") {
     namespace fs = std::filesystem;
-    const fs::path root = fs::temp_directory_path() / "piezoflag_restart_test";
-    fs::remove_all(root);
+    const TempDir tmp("fsi_restart");
+    const fs::path& root = tmp.path;
     Params p = parse_case(kFlagCase, "case.toml",
                           {"coupling.checkpoint_dt=0.25", "run.field_dt=0.2", "run.t_end=0.8"});
     CHECK(run_fsi_case(p, root / "a", false) == 0);
@@ -312,21 +312,17 @@ TEST_SUITE("fsi_restart") {
     CHECK(run_fsi_case(p, root / "b", false, 0.4) == 3);
     CHECK(fs::exists(root / "b" / "checkpoint.h5"));
     CHECK(restart_case(root / "b", false) == 0);
-    const auto text = [](const fs::path& f) {
-      std::ifstream in(f);
-      return std::string(std::istreambuf_iterator<char>(in), {});
-    };
-    const std::string a = text(root / "a" / "timeseries.csv"), b = text(root / "b" / "timeseries.csv");
+    const std::string a = read_text(root / "a" / "timeseries.csv"),
+                      b = read_text(root / "b" / "timeseries.csv");
     CHECK(a.size() > 1000);
     CHECK(a == b);
     // A restart needs a checkpoint: a run without one is refused with the reason.
     CHECK_THROWS_WITH_AS(restart_case(root / "nowhere", false), doctest::Contains("no such"),
                          InputError);
-    fs::remove_all(root);
   }
 }
 
-TEST_SUITE("slow") {
+TEST_SUITE("slow" * piezoflag::testing::slow) {
   TEST_CASE("hard cases in the flow run to their end: K* = 0.1, K* = 0.4, beta = 100, omega0 = 10") {
     struct Hard {
       double k, beta, omega0;
