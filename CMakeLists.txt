@@ -72,7 +72,13 @@ target_link_libraries(piezoflag_fluid PUBLIC fmt::fmt Eigen3::Eigen OpenMP::Open
 
 # --- src: configuration, driver, output, analysis, validation references --
 add_library(piezoflag_core
+  src/types/enum_names.cpp
   src/config.cpp
+  src/config/section_reader.cpp
+  src/config/schema.cpp
+  src/config/case_schema.cpp
+  src/config/case_checks.cpp
+  src/config/key_reference.cpp
   src/run_driver.cpp
   src/flow_driver.cpp
   src/coupling/feedback_forcing.cpp

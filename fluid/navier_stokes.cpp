@@ -846,8 +846,9 @@ std::array<double, 2> NavierStokes::force_integral() const {
 
 namespace piezoflag {
 std::unique_ptr<FlowSolver> make_flow_solver(const FluidParams& p) {
-  if (p.model != "navier_stokes")
-    throw InputError(fmt::format("fluid.model = \"{}\" has no grid flow solver", p.model));
+  if (p.model != FluidModelKind::NavierStokes)
+    throw InputError(
+        fmt::format("fluid.model = \"{}\" has no grid flow solver", to_string(p.model)));
   return std::make_unique<fluid::NavierStokes>(p.ns);
 }
 } // namespace piezoflag

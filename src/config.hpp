@@ -1,7 +1,9 @@
 #pragma once
 /// \file config.hpp
 /// Case files (DESIGN.md §6): TOML in, validated Params out, and the resolved case
-/// back out as TOML. Defaults live in params.hpp only; this file checks keys and ranges.
+/// back out as TOML. Defaults live in params.hpp only; every key, its range and its
+/// meaning once, in the case schema (config/case_schema.cpp), which the parser, the
+/// resolved case and the key reference (docs/case-keys.md) all walk.
 
 #include <string>
 #include <string_view>
@@ -30,6 +32,11 @@ Params parse_case(std::string_view toml_text, const std::string& source_name,
 /// navier_stokes keys appear only with that model; [flag], [flag.*] and [circuit] only
 /// when has_flag.
 std::string resolved_toml(const Params& p);
+
+/// The reference of every case-file key (type, default, allowed values, meaning, fluid
+/// model) as Markdown: docs/case-keys.md, generated from the schema that parse_case and
+/// resolved_toml walk; the test `config` fails when the committed file differs.
+std::string case_key_reference_markdown();
 
 /// TOML text of a double: the shortest decimal that reads back to the same value, always
 /// as a float ("1.0", not "1"). Shared by resolved_toml and the sweep files.

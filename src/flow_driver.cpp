@@ -109,7 +109,7 @@ nlohmann::json summarize_flow(const Params& p, const FlowRunOutput& out) {
   j["t_reached"] = f.time();
   j["t_end"] = p.run.t_end;
   j["steady"] = out.steady;
-  j["fluid"] = {{"model", p.fluid.model},
+  j["fluid"] = {{"model", to_string(p.fluid.model)},
                 {"re", p.fluid.ns.re},
                 {"grid", {g.nx, g.ny}},
                 {"spacing", g.h},

@@ -70,7 +70,7 @@ RunOutput simulate(const Params& p, const InitialState* init, const RunSink* sin
   if (fluid->exerts_load())
     throw InputError(fmt::format("fluid.model = \"{}\" needs the coupling driver, which this "
                                  "build does not have yet",
-                                 p.fluid.model));
+                                 to_string(p.fluid.model)));
   Beam beam(p.flag, p.circuit);
   RunOutput out;
   out.n_segments = p.flag.n_segments;

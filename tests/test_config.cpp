@@ -3,15 +3,19 @@
 #include <doctest/doctest.h>
 
 #include <array>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
 
 #include "config.hpp"
+#include "config/case_schema.hpp"
+#include "piezoflag/enum_names.hpp"
 #include "piezoflag/errors.hpp"
 #include "piezoflag/params.hpp"
 
@@ -251,7 +255,7 @@ TEST_SUITE("config") {
     CHECK(p.circuit.alpha == 0.4);
     CHECK(p.circuit.beta == 2.5);
     CHECK(p.circuit.omega0 == 1.25);
-    CHECK(p.fluid.model == "none");
+    CHECK(p.fluid.model == FluidModelKind::None);
     CHECK(p.solver.method == Method::FixedStep);
     CHECK(p.solver.rtol == 1e-8);
     CHECK(p.solver.atol == 1e-12);
@@ -505,7 +509,7 @@ max_step = 0
 
   TEST_CASE("navier_stokes: an empty [fluid] of that model gives the defaults of params.hpp") {
     const Params p = parse_case("[fluid]\nmodel = \"navier_stokes\"\n", "case.toml");
-    CHECK(p.fluid.model == "navier_stokes");
+    CHECK(p.fluid.model == FluidModelKind::NavierStokes);
     check_same_ns(p.fluid.ns, NavierStokesParams{});
     // The paper's flag grid.
     CHECK(p.fluid.ns.x.cells == 500);
@@ -905,6 +909,149 @@ max_step = 0
       CAPTURE(entry.path().string());
       const Params p = load_case(entry.path().string());
       check_same(parse_case(resolved_toml(p), "config.toml"), p);
+    }
+  }
+
+  TEST_CASE("[[flag]]: the first flag is Params::flag, the others more_flags, each once") {
+    const std::string three = ns_case("", "[[flag]]\nstiffness = 0.1\n[[flag]]\nstiffness = 0.2\n"
+                                          "position = [0, 1]\n[[flag]]\nstiffness = 0.3\n"
+                                          "position = [0, -1]\n");
+    const Params p = parse_case(three, "case.toml");
+    CHECK(p.flag.stiffness == 0.1);
+    REQUIRE(p.more_flags.size() == 2);
+    CHECK(p.more_flags[0].stiffness == 0.2);
+    CHECK(p.more_flags[1].position == std::array{0.0, -1.0});
+    REQUIRE(all_flags(p).size() == 3);
+    CHECK(all_flags(p)[2].stiffness == 0.3);
+    // An edit of the first flag is seen by everything that walks the flags.
+    Params q = p;
+    q.flag.stiffness = 0.7;
+    CHECK(all_flags(q)[0].stiffness == 0.7);
+    // The resolved case keeps every flag, in order.
+    const Params back = parse_case(resolved_toml(p), "config.toml");
+    REQUIRE(back.more_flags.size() == 2);
+    CHECK(back.more_flags[1].stiffness == 0.3);
+    CHECK(resolved_toml(back) == resolved_toml(p));
+    // One [[flag]] is the flag alone, and is written as [flag].
+    const Params one = parse_case(ns_case("", "[[flag]]\nstiffness = 0.4\n"), "c");
+    CHECK(one.flag.stiffness == 0.4);
+    CHECK(one.more_flags.empty());
+    CHECK(resolved_toml(one).find("\n[flag]\n") != std::string::npos);
+    // A single [flag] has no more flags either.
+    CHECK(parse_case("[flag]\nstiffness = 0.5\n", "c").more_flags.empty());
+    check_contains(error_of("flag = []\n"), {"[[flag]] is empty"});
+    check_contains(error_of("[[flag]]\n[[flag]]\n"),
+                   {"2 flags in [[flag]] need fluid.model = \"navier_stokes\""});
+    check_contains(error_of(ns_case("", "[[flag]]\n[[flag]]\nstifness = 1\n")),
+                   {"unknown key 'flag[1].stifness'"});
+  }
+
+  TEST_CASE("enum names: every value of every enum has a name that reads back") {
+    const auto check_table = [](auto tag) {
+      using E = decltype(tag);
+      for (const EnumName<E>& entry : enum_names<E>()) {
+        CAPTURE(entry.name);
+        CHECK(std::string(to_string(entry.value)) == entry.name);
+        CHECK(enum_from_name<E>(entry.name) == entry.value);
+      }
+      CHECK_FALSE(enum_from_name<E>("no such name").has_value());
+    };
+    check_table(Ends{});
+    check_table(HeaveStart{});
+    check_table(Orientation{});
+    check_table(ShapeKind{});
+    check_table(Method{});
+    check_table(BodyKind{});
+    check_table(BoundaryKind{});
+    check_table(FluidInit{});
+    check_table(FluidSolverKind{});
+    check_table(FluidModelKind{});
+    CHECK(std::string(to_string(FluidModelKind::None)) == "none");
+    CHECK(std::string(to_string(FluidModelKind::NavierStokes)) == "navier_stokes");
+    CHECK(enum_names<FluidModelKind>().size() == 2);
+  }
+
+  TEST_CASE("docs/case-keys.md is the key reference of the schema the parser reads") {
+    // Regenerate: PIEZOFLAG_WRITE_CASE_KEYS=1 ./build/tests/piezoflag_tests -tc='*case-keys.md*'
+    const std::filesystem::path path =
+        std::filesystem::path(PIEZOFLAG_EXAMPLES_DIR).parent_path() / "docs" / "case-keys.md";
+    const std::string generated = case_key_reference_markdown();
+    if (std::getenv("PIEZOFLAG_WRITE_CASE_KEYS")) {
+      std::ofstream(path, std::ios::binary) << generated;
+      MESSAGE("wrote " << path.string());
+    }
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream committed;
+    committed << in.rdbuf();
+    // The first line that differs, to say where the two part.
+    std::istringstream a(committed.str()), b(generated);
+    std::string line_a, line_b;
+    int line = 0;
+    while (true) {
+      ++line;
+      const bool more_a = static_cast<bool>(std::getline(a, line_a));
+      const bool more_b = static_cast<bool>(std::getline(b, line_b));
+      if (!more_a && !more_b) break;
+      if (more_a != more_b || line_a != line_b) break;
+    }
+    const bool same = committed.str() == generated; // (doctest would print both files)
+    CHECK_MESSAGE(same,
+                  path.string() << " is not the key reference of the case schema "
+                                   "(src/config/case_schema.cpp); regenerate it with\n"
+                                   "  PIEZOFLAG_WRITE_CASE_KEYS=1 ./build/tests/piezoflag_tests "
+                                   "-tc='*case-keys.md*'\n"
+                                << "first difference at line " << line << ":\n  file:   "
+                                << line_a << "\n  schema: " << line_b);
+  }
+
+  TEST_CASE("every key of the reference is read by the parser, with the default it lists") {
+    const std::vector<config::TableDoc> tables = config::case_key_tables();
+    REQUIRE(tables.size() > 10);
+    std::size_t keys = 0;
+    for (const config::TableDoc& t : tables) {
+      CAPTURE(t.title);
+      CHECK_FALSE(t.doc.empty());
+      // The model's keys are read only with it; a base case that names it.
+      const std::string base =
+          t.model ? "[fluid]\nmodel = \"" + std::string(to_string(*t.model)) + "\"\n" : "";
+      const std::string expected = resolved_toml(parse_case(base, "c"));
+      for (const config::KeyDoc& k : t.keys) {
+        CAPTURE(k.name);
+        ++keys;
+        CHECK_FALSE(k.doc.empty());
+        CHECK_FALSE(k.allowed.empty());
+        if (t.array) continue; // --set cannot reach the entries of an array of tables
+        // Setting the key to its listed default changes nothing.
+        const std::string set = t.path + "." + k.name + "=" + k.default_value;
+        CAPTURE(set);
+        CHECK(resolved_toml(parse_case(base, "c", {set})) == expected);
+        // And the parser lists the key among the allowed ones of its table.
+        const std::string message = error_of(base, {t.path + ".no_such_key=1"});
+        CHECK(message.find(k.name) != std::string::npos);
+      }
+    }
+    CHECK(keys > 70);
+    // The arrays' keys: an entry written with every listed default is a default entry.
+    const std::string body = "[fluid]\nmodel = \"navier_stokes\"\n[[body]]\n";
+    const Params with_body = parse_case(body, "c");
+    REQUIRE(with_body.bodies.size() == 1);
+    CHECK(with_body.bodies[0].diameter == BodyParams{}.diameter);
+  }
+
+  TEST_CASE("the resolved case lists the keys of the reference, in its order") {
+    // Every section of the reference that the defaults of navier_stokes write, in order.
+    const Params p = parse_case(kNavierStokesCase, "c");
+    const std::string text = resolved_toml(p);
+    std::size_t at = 0;
+    for (const config::TableDoc& t : config::case_key_tables()) {
+      if (t.path == "body") continue; // no body in this case
+      for (const config::KeyDoc& k : t.keys) {
+        CAPTURE(t.title);
+        CAPTURE(k.name);
+        const std::size_t found = text.find("\n" + k.name + " = ", at);
+        REQUIRE(found != std::string::npos);
+        at = found;
+      }
     }
   }
 

@@ -99,7 +99,7 @@ TEST_SUITE("fluid_freestream") {
     // The paper's 500 x 400 grid (ratios ~1.03-1.04), inflow, convective outflow, free slip.
     Params p;
     p.has_flag = false;
-    p.fluid.model = "navier_stokes";
+    p.fluid.model = FluidModelKind::NavierStokes;
     p.run.t_end = 3.0; // 546 steps at CFL 0.5: the outflow boundary is updated every step
     p.run.sample_dt = 0.1;
     const FlowRunOutput out = simulate_flow(p);
@@ -119,7 +119,7 @@ TEST_SUITE("fluid_freestream") {
     // at t ~ 12; what remains afterwards is reflection from the outflow condition and the
     // stretched cells. Measured: 4.7% of A at t = 16, 0.7% at t = 20.
     FluidParams fp;
-    fp.model = "navier_stokes";
+    fp.model = FluidModelKind::NavierStokes;
     fp.ns.re = 200;
     fp.ns.x = GridAxisParams{{-4, 12}, 220, {-2, 2}, 0.04};
     fp.ns.y = GridAxisParams{{-5, 5}, 130, {-1.5, 1.5}, 0.04};

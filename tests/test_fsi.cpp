@@ -24,7 +24,7 @@ namespace {
 /// A uniform stream on [-2, 4] x [-2, 2] with h = 0.05 on [-1, 2] x [-1, 1].
 FluidParams small_stream() {
   FluidParams f;
-  f.model = "navier_stokes";
+  f.model = FluidModelKind::NavierStokes;
   auto& ns = f.ns;
   ns.re = 100;
   ns.x = GridAxisParams{{-2, 4}, 90, {-1, 2}, 0.05};
@@ -147,7 +147,7 @@ iteration_tol = 1e-5
     CHECK(p.coupling.extrapolation == 0);
     CHECK(p.coupling.max_iterations == 4);
     CHECK(p.coupling.iteration_tol == 1e-5);
-    CHECK(p.flags.size() == 1);
+    CHECK(all_flags(p).size() == 1);
     CHECK(is_fsi_case(p));
     const Params q = parse_case(resolved_toml(p), "config.toml");
     CHECK(resolved_toml(q) == resolved_toml(p));

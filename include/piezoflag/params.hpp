@@ -2,8 +2,9 @@
 /// \file params.hpp
 /// The validated parameter tree of one case (DESIGN.md §6). Everything is
 /// non-dimensional: lengths by L, speeds by U, density by rho (DESIGN.md §2).
-/// Defaults live here, in one place; `src/config.cpp` fills these structs from
-/// TOML and checks every range.
+/// Defaults live here, in one place; the case schema (src/config/case_schema.cpp) names
+/// every key, reads these structs from TOML, checks every range and writes them back; the
+/// key reference docs/case-keys.md is generated from it, its defaults from these.
 
 #include <array>
 #include <string>
@@ -146,9 +147,14 @@ struct NavierStokesParams {
   std::vector<LineProbeParams> lines;
 };
 
-/// [fluid] — the fluid model selected by name, and the navier_stokes keys.
+/// The fluid model of a case ([fluid] model = "none" or "navier_stokes").
+///  none          vacuum: the flag alone, no load from a fluid
+///  navier_stokes the 2-D incompressible flow on a grid, coupled by immersed boundaries
+enum class FluidModelKind { None, NavierStokes };
+
+/// [fluid] — the fluid model, and the navier_stokes keys (read only with that model).
 struct FluidParams {
-  std::string model = "none";
+  FluidModelKind model = FluidModelKind::None;
   NavierStokesParams ns;
 };
 
@@ -217,9 +223,9 @@ struct Params {
   /// False for a pure fluid scene: the case has no [flag] (only with a fluid model).
   bool has_flag = true;
   FlagParams flag; ///< the first (or only) flag
-  /// Every flag of the case ([flag] or [[flag]]) as read; use all_flags(), which takes
-  /// the first from `flag`.
-  std::vector<FlagParams> flags;
+  /// The flags of [[flag]] after the first, which is `flag`: each flag is stored once, so
+  /// none can be edited (or read) in one place and ignored in another. Use all_flags().
+  std::vector<FlagParams> more_flags;
   std::vector<BodyParams> bodies;
   CouplingParams coupling;
   CircuitParams circuit;
@@ -227,16 +233,18 @@ struct Params {
   SolverParams solver;
 };
 
-/// The flags of a case: `flag` first, then flags[1..] (so code that edits p.flag is
-/// seen); none without a flag.
+/// The flags of a case: `flag`, then `more_flags`; none without a flag.
 inline std::vector<FlagParams> all_flags(const Params& p) {
   std::vector<FlagParams> f;
   if (!p.has_flag) return f;
   f.push_back(p.flag);
-  for (std::size_t k = 1; k < p.flags.size(); ++k)
-    f.push_back(p.flags[k]);
+  f.insert(f.end(), p.more_flags.begin(), p.more_flags.end());
   return f;
 }
+
+// The case-file names of the enums. Defined with their name tables in
+// src/types/enum_names.cpp (include/piezoflag/enum_names.hpp), which needs nothing but
+// this header: fluid/ and structure/ can print an enum without the case-file reader.
 
 const char* to_string(Ends e);
 const char* to_string(HeaveStart s);
@@ -247,5 +255,6 @@ const char* to_string(BodyKind k);
 const char* to_string(BoundaryKind b);
 const char* to_string(FluidInit i);
 const char* to_string(FluidSolverKind k);
+const char* to_string(FluidModelKind m);
 
 } // namespace piezoflag

@@ -40,7 +40,7 @@ FluidSolverKind solver_kind(const std::string& s) {
 
 Timed time_solver(const std::string& name, const FluidBenchOptions& opt) {
   FluidParams fp;
-  fp.model = "navier_stokes";
+  fp.model = FluidModelKind::NavierStokes;
   fp.ns.linear_solver = solver_kind(name);
   if (opt.nx != 500 || opt.ny != 400) {
     fp.ns.x.cells = opt.nx, fp.ns.y.cells = opt.ny;

@@ -287,7 +287,7 @@ std::vector<std::string> fsi_columns(const Params& p) {
 }
 
 bool is_fsi_case(const Params& p) {
-  return p.fluid.model == "navier_stokes" && (p.has_flag || !p.bodies.empty());
+  return p.fluid.model == FluidModelKind::NavierStokes && (p.has_flag || !p.bodies.empty());
 }
 
 void check_fsi_geometry(const Params& p) {

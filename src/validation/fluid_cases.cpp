@@ -17,7 +17,7 @@ constexpr double kPi = std::numbers::pi;
 Params fluid_scene(std::array<double, 2> xr, int nx, std::array<double, 2> yr, int ny) {
   Params p;
   p.has_flag = false;
-  p.fluid.model = "navier_stokes";
+  p.fluid.model = FluidModelKind::NavierStokes;
   auto& ns = p.fluid.ns;
   ns.x = GridAxisParams{xr, nx, xr, 0.0};
   ns.y = GridAxisParams{yr, ny, yr, 0.0};

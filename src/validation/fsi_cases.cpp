@@ -32,7 +32,7 @@ double outside(double x, double lo, double hi) { return std::max({lo - x, x - hi
 Params cylinder_case(double re, int cells_per_diameter, double t_end) {
   Params p;
   p.has_flag = false;
-  p.fluid.model = "navier_stokes";
+  p.fluid.model = FluidModelKind::NavierStokes;
   auto& ns = p.fluid.ns;
   ns.re = re;
   ns.boundary = {BoundaryKind::Inflow, BoundaryKind::Outflow, BoundaryKind::FreeSlip,
@@ -131,9 +131,8 @@ Params piezo_flag_case(double stiffness, double alpha, double beta, double omega
   // open circuit (large beta) remembers the initial shape as a rest shape, alpha^2/(1 +
   // alpha^2) of it, until the charge leaks away on a time ~ beta (1 + alpha^2).
   p.flag.initial.amplitude = 0.005;
-  p.flags = {p.flag};
   p.circuit = {alpha, beta, omega0};
-  p.fluid.model = "navier_stokes";
+  p.fluid.model = FluidModelKind::NavierStokes;
   auto& ns = p.fluid.ns;
   ns.re = 200;
   // At the paper's spacing, the paper's grid (the navier_stokes defaults, 500 x 400);

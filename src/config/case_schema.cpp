@@ -1,0 +1,407 @@
+/// \file case_schema.cpp
+/// The case schema: one table per section, each key once, with its range and its meaning
+/// (units: everything is non-dimensional, lengths by L, speeds by U, times by L/U). The
+/// defaults are not here: they are the member initializers of params.hpp, and the key
+/// reference takes them from a default-constructed Params. Reading a table reads its
+/// entries in this order (the order of "allowed keys" in messages), then rejects unknown
+/// keys, then runs its checks (case_checks.cpp).
+
+#include "config/case_schema.hpp"
+
+#include "config/case_checks.hpp"
+
+namespace piezoflag::config {
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586;
+
+// ---------------------------------------------------------------- [run]
+
+Table<RunParams> run_table() {
+  using R = RunParams;
+  return {
+      .doc = "What to integrate and how often to sample.",
+      .entries = {
+          real("t_end", &R::t_end, above(0), "final time"),
+          real("sample_dt", &R::sample_dt, above(0),
+               "time-series sampling interval (the rows of `timeseries.csv`)"),
+          real("field_dt", &R::field_dt, at_least(0),
+               "field snapshot interval of `fields.h5`; 0 = the initial and final state only"),
+          integer("grid_field_every", &R::grid_field_every, 0, 1000000,
+                  "flow-structure runs: the grid fields go with every k-th field snapshot (and "
+                  "with the first and last; 0 = those only), the beam's with all: the beam can "
+                  "be sampled densely for the DMD without gigabytes of flow"),
+          text("out", &R::out, "run directory (`--out` overrides it)"),
+      }};
+}
+
+// ---------------------------------------------------------------- [flag]
+
+Table<InitialShape> initial_table() {
+  using I = InitialShape;
+  return {
+      .doc = "The shape at t = 0, always made exactly inextensible. At rest the flag lies on "
+             "x in [0, 1], y = 0, s running with x (s = 0 is the leading edge); the initial "
+             "velocity is the held end's, so a heave starts consistent.",
+      .entries = {
+          choice("shape", &I::shape,
+                 "straight; sine: y = amplitude sin(pi s); arc: constant curvature, tangent "
+                 "(1, 0) at the held end; loaded: the static shape of a clamped-free beam under "
+                 "a uniform load, y = amplitude (6u^2 - 4u^3 + u^4) / 3 with u the arc length "
+                 "from the clamp, which meets every end condition, so a release excites no "
+                 "discrete high modes (clamped-free only)"),
+          real("amplitude", &I::amplitude, magnitude(0.5),
+               "sine: the amplitude; loaded: the tip deflection"),
+          real("curvature", &I::curvature, magnitude(kTwoPi),
+               "arc: the constant signed curvature (the angle grows from the held end)"),
+          real("angle", &I::angle, magnitude(kTwoPi),
+               "straight: the flag rotated by this angle (rad, counter-clockwise) about its held "
+               "end; pinned ends only (a clamp holds the tangent along x)"),
+      }};
+}
+
+Table<HeaveParams> heave_table() {
+  using H = HeaveParams;
+  return {
+      .doc = "Prescribed motion of the held end, y0(t) = amplitude sin(omega t).",
+      .entries = {
+          real("amplitude", &H::amplitude, magnitude(0.5), "heave amplitude (0 = no heave)"),
+          real("omega", &H::omega, at_least(0),
+               "heave angular frequency; > 0 when amplitude != 0"),
+          choice("start", &H::start,
+                 "rest: the flag starts at rest; harmonic: in the exact harmonic state of the "
+                 "linear theory (small amplitudes; skips the slowly decaying transient of a "
+                 "lightly damped beam), which needs a heaving clamp, ends = \"clamped-free\" "
+                 "and a straight initial shape"),
+      },
+      .check = check_heave};
+}
+
+Table<FlagParams> flag_table() {
+  using F = FlagParams;
+  return {
+      .doc = "The inextensible Euler-Bernoulli beam. Several flags in one flow: one [[flag]] "
+             "table per flag, each with these keys and sub-tables (needs fluid.model = "
+             "\"navier_stokes\"; the time-series columns of flag 2 are prefixed `flag2_`). A "
+             "case with a fluid model and no [flag] has no flag (a pure fluid scene, or "
+             "bodies in a flow).",
+      .entries = {
+          integer("n_segments", &F::n_segments, 4, 100000, "N, the number of segments: nodes at s_k = k/N"),
+          real("mass_ratio", &F::mass_ratio, above(0),
+               "m* = rho L / m_s; the beam's mass per length is 1/m*"),
+          real("stiffness", &F::stiffness, above(0), "K* = k_b / (rho U^2 L^3)"),
+          real("froude", &F::froude, at_least(0), "Fr = g L / U^2; 0 = no gravity"),
+          real("damping", &F::damping, at_least(0),
+               "Kelvin-Voigt internal damping eta: M += eta dLambda/dt (0 = the paper's model); "
+               "damps bending mode k at the rate eta omega_k^2 / (2 K*), so a small value removes "
+               "the discrete high modes that a non-smooth release excites (README \"Time "
+               "integration\")"),
+          direction("gravity_direction", &F::gravity_direction, "unit vector e_g of gravity"),
+          choice("ends", &F::ends,
+                 "which ends are held and how; pinned-pinned: pinned at s = 0, a sliding pin (y "
+                 "held, x free, no moment) at s = 1"),
+          choice("orientation", &F::orientation,
+                 "where a cantilever is held: inverted = the trailing edge s = 1 (x = 1), "
+                 "regular = the leading edge s = 0 (x = 0)"),
+          pair("position", &F::position,
+               "where the flag's frame sits in the flow: the rest position of s = 0 (the "
+               "frame is translated, not rotated); unused without a fluid"),
+          table("initial", &F::initial, initial_table(), AfterTable<F>(check_initial_shape)),
+          table("heave", &F::heave, heave_table(), AfterTable<F>(check_harmonic_start)),
+      }};
+}
+
+bool has_flag(const Params& p) { return p.has_flag; }
+
+/// [flag], or [[flag]] for several: the first is Params::flag, the others more_flags.
+Entry<Params> flag_section() {
+  const Table<FlagParams> flags = flag_table();
+  Entry<Params> e;
+  e.name = "flag";
+  e.read = [flags](Section& root, Params& p) {
+    const toml::node* node = root.table()->get("flag");
+    if (!node || !node->is_array()) {
+      Section s = root.section("flag");
+      read_table(s, flags, p.flag);
+      return;
+    }
+    std::vector<FlagParams> read;
+    for (Section s : root.sections("flag")) {
+      FlagParams f;
+      read_table(s, flags, f);
+      read.push_back(f);
+    }
+    if (read.empty())
+      fail("[[flag]] is empty: give at least one flag or remove it", node->source());
+    p.flag = read.front();
+    p.more_flags.assign(read.begin() + 1, read.end());
+  };
+  e.write = [flags](TomlWriter& w, const Params& p, Pass pass) {
+    if (pass != Pass::Tables) return;
+    if (!p.has_flag) {
+      w.header("# No [flag] and no [circuit]: a pure fluid scene.");
+      return;
+    }
+    const std::vector<FlagParams> all = all_flags(p);
+    w.path = "flag";
+    for (const FlagParams& f : all) {
+      w.header(all.size() > 1 ? "[[flag]]" : "[flag]");
+      write_table(w, flags, f);
+    }
+    w.path.clear();
+  };
+  e.document = [flags](DocWriter& d, const Params& defaults, Pass pass) {
+    if (pass != Pass::Tables) return;
+    const auto saved = d.begin_table(table_doc("flag", "[flag] or [[flag]]", flags.doc));
+    document_table(d, flags, defaults.flag);
+    d.end_table(saved);
+  };
+  return e;
+}
+
+// ---------------------------------------------------------------- [circuit]
+
+Table<CircuitParams> circuit_table() {
+  using C = CircuitParams;
+  return {
+      .doc = "The continuous piezoelectric patch field and its load (needs a flag).",
+      .entries = {
+          real("alpha", &C::alpha, between(0, 10),
+               "coupling chi / sqrt(k_b c); 0 = no circuit unknowns at all"),
+          real("beta", &C::beta, above(0), "resistance c U / (gamma L)"),
+          real("omega0", &C::omega0, at_least(0),
+               "LC frequency L / (U sqrt(l c)); 0 = an RC circuit, no flux unknowns"),
+      }};
+}
+
+// ---------------------------------------------------------------- [fluid]
+
+Table<GridAxisParams> axis_table() {
+  using A = GridAxisParams;
+  return {
+      .doc = "One direction of the tensor-product grid: cells of width `spacing` in the "
+             "block `uniform`, growing geometrically outside it (one ratio per side, at most "
+             "fluid.max_stretch). [fluid.x] and [fluid.y] have these keys, with their own "
+             "defaults (the paper's flag grid).",
+      .entries = {
+          pair("range", &A::range, "the direction's extent; range[0] < range[1]"),
+          integer("cells", &A::cells, 8, 20000,
+                  "cells over the range: at least the uniform block's, "
+                  "ceil((uniform[1] - uniform[0]) / spacing)"),
+          pair("uniform", &A::uniform,
+               "the block of uniform spacing: range[0] <= uniform[0] < uniform[1] <= range[1] "
+               "(when spacing > 0)"),
+          real("spacing", &A::spacing, at_least(0),
+               "the cell width h in the uniform block, below range[1] - range[0]; 0 = uniform "
+               "over the whole range (`uniform` is then unused; required for a periodic "
+               "direction)"),
+      },
+      .check = check_axis};
+}
+
+Table<FluidBoundaryParams> boundary_table() {
+  using B = FluidBoundaryParams;
+  constexpr const char* kSpeed =
+      "tangential speed of a no_slip wall (bottom and top along +x, left and right along +y; "
+      "the cavity's lid: top_speed = 1); 0 unless the side is no_slip";
+  return {
+      .doc = "What holds the flow at each side of the rectangle. inflow: u = (inflow_speed, 0) "
+             "(x sides only); outflow: convective, d(u,v)/dt + U_c d(u,v)/dn = 0, its flux "
+             "corrected to balance (x sides only); no_slip: a wall, moving along itself at "
+             "the side's speed; free_slip: no normal velocity, no tangential stress; periodic: "
+             "on both opposite sides or neither, and the direction must be uniform.",
+      .entries = {
+          choice("left", &B::left, "the side x = fluid.x.range[0]"),
+          choice("right", &B::right, "the side x = fluid.x.range[1]"),
+          choice("bottom", &B::bottom, "the side y = fluid.y.range[0]: not inflow or outflow"),
+          choice("top", &B::top, "the side y = fluid.y.range[1]: not inflow or outflow"),
+          real("left_speed", &B::left_speed, finite(), kSpeed),
+          real("right_speed", &B::right_speed, finite(), kSpeed),
+          real("bottom_speed", &B::bottom_speed, finite(), kSpeed),
+          real("top_speed", &B::top_speed, finite(), kSpeed),
+      },
+      .check = check_boundary};
+}
+
+Table<LineProbeParams> line_table() {
+  using L = LineProbeParams;
+  return {
+      .doc = "A line probe, written at t_end to `line_<name>.csv` (x, y, u, v, p).",
+      .entries = {
+          text("name", &L::name,
+               "required: letters, digits, _ and -, unique among the probes"),
+          pair("from", &L::from, "the first point, inside the domain"),
+          pair("to", &L::to, "the last point, inside the domain"),
+          integer("n", &L::n, 2, 1000000, "points, both ends included"),
+      },
+      .check = check_line_name};
+}
+
+Table<NavierStokesParams> navier_stokes_table() {
+  using N = NavierStokesParams;
+  return {
+      .doc = "The keys of the navier_stokes model in [fluid], and its sub-tables: an error "
+             "with any other model. The defaults are the reference paper's flag grid (500 x "
+             "400 cells, h = 0.011 around the flag) and a freestream "
+             "(examples/freestream_empty.toml).",
+      .entries = {
+          real("re", &N::re, above(0), "Reynolds number U L / nu"),
+          real("inflow_speed", &N::inflow_speed, above(0),
+               "speed of the inflow (the scale U: 1 unless a case says otherwise); also the "
+               "outflow's convection speed"),
+          real("cfl", &N::cfl, above_up_to(0, 1),
+               "target CFL number: the time step follows it unless dt is set"),
+          real("dt", &N::dt, at_least(0), "fixed time step; 0 = follow cfl"),
+          real("max_stretch", &N::max_stretch, above_up_to(1, 1.25),
+               "largest ratio of the widths of neighbouring cells"),
+          real("steady_tol", &N::steady_tol, at_least(0),
+               "stop when max |du/dt| < steady_tol; 0 = run to t_end"),
+          pair("body_force", &N::body_force,
+               "uniform force density (e.g. a channel's pressure gradient -dp/dx)"),
+          choice("initial", &N::initial,
+                 "the flow at t = 0: uniform = (inflow_speed, 0), rest, or the Taylor-Green "
+                 "vortex"),
+          choice("linear_solver", &N::linear_solver,
+                 "solver of the Crank-Nicolson Helmholtz and the pressure Poisson problems: fdm "
+                 "= fast diagonalization; cholmod = sparse Cholesky (SuiteSparse); factored = "
+                 "the Helmholtz problems by approximate factorization (second order), the "
+                 "pressure by fdm (README \"Fluid\")"),
+          table("x", &N::x, axis_table()),
+          table("y", &N::y, axis_table()),
+          table("boundary", &N::boundary, boundary_table(),
+                AfterTable<N>(check_periodic_uniform)),
+          table_array("lines", &N::lines, line_table(),
+                      AfterEntry<N, LineProbeParams>(check_line_place)),
+      }};
+}
+
+Table<FluidParams> fluid_table() {
+  using F = FluidParams;
+  return {
+      .doc = "The fluid model.",
+      .entries = {
+          choice("model", &F::model,
+                 "none: vacuum, the flag alone; navier_stokes: the 2-D incompressible flow on "
+                 "a grid, coupled to flags and bodies by immersed boundaries (README \"Fluid\")"),
+          model_keys(FluidModelKind::NavierStokes, &F::model, &F::ns, navier_stokes_table()),
+      }};
+}
+
+// ---------------------------------------------------------------- [[body]], [coupling]
+
+Table<BodyParams> body_table() {
+  using B = BodyParams;
+  return {
+      .doc = "A rigid body held fixed in the flow by the feedback force (needs fluid.model = "
+             "\"navier_stokes\"). When the run starts, each body must lie inside the uniform "
+             "block less 2 h, with a diameter of at least 4 h, and bodies 4 h apart.",
+      .entries = {
+          choice("kind", &B::kind, "the body's shape"),
+          pair("center", &B::center, "the centre"),
+          real("diameter", &B::diameter, above(0),
+               "the diameter; force coefficients are by it"),
+          real("rotation_rate", &B::rotation_rate, magnitude(100),
+               "spin (rad per time unit, counter-clockwise) for t < rotation_until, then held "
+               "fixed: a kick that breaks the symmetry so that a wake sheds without waiting for "
+               "round-off to grow; 0 = never spins"),
+          real("rotation_until", &B::rotation_until, at_least(0), "the end of the spin"),
+      }};
+}
+
+Table<CouplingParams> coupling_table() {
+  using C = CouplingParams;
+  return {
+      .doc = "The immersed-boundary coupling of flags and bodies to the navier_stokes fluid "
+             "(README \"Immersed boundary\"): F = a int (U - V) dt + b (U - V), the paper's "
+             "eq. 3.8. Read with any model, but used, and written to `config.toml`, only with "
+             "navier_stokes.",
+      .entries = {
+          real("feedback_a", &C::feedback_a, below(0), "the integral gain a"),
+          real("feedback_b", &C::feedback_b, below(0), "the proportional gain b"),
+          word("kernel", &C::kernel, {"peskin4"},
+               "regularized delta function: Peskin's 4-point"),
+          integer("extrapolation", &C::extrapolation, 0, 1,
+                  "the fluid force the structure feels over a fluid step: 0 = held at the last "
+                  "step's value, 1 = extrapolated linearly from the last two steps"),
+          integer("max_iterations", &C::max_iterations, 1, 100,
+                  "most passes of the structure-force iteration per fluid step: 1 = none, the "
+                  "structure feels the last step's force (explicit, lagged); above 1 the flag "
+                  "is re-advanced under the step's own force, with Aitken relaxation, until the "
+                  "force changes by less than iteration_tol"),
+          real("iteration_tol", &C::iteration_tol, open_between(0, 1),
+               "convergence of that iteration: the change of the force over its size, weighted "
+               "by arc length, over all flags (keep it above rtol: IDA's error floors it)"),
+          real("max_slip", &C::max_slip, above(0),
+               "a slip |U - V| above this (freestream units) at any body point stops the run "
+               "as diverged, partial, naming the point (a healthy run stays below 0.1)"),
+          real("body_spacing", &C::body_spacing, between(0.3, 2.0),
+               "Lagrangian point spacing on rigid bodies, in grid spacings h"),
+          real("rtol", &C::rtol, open_between(0, 1),
+               "the structure's IDA relative tolerance in a coupled run (replaces solver.rtol "
+               "there: the coupling's error is far above it)"),
+          real("atol", &C::atol, above(0),
+               "the structure's IDA absolute tolerance in a coupled run (replaces "
+               "solver.atol there)"),
+          real("checkpoint_dt", &C::checkpoint_dt, at_least(0),
+               "interval of `checkpoint.h5` (0 = none): `piezoflag run --restart DIR` "
+               "continues the run"),
+      }};
+}
+
+bool is_navier_stokes(const Params& p) { return p.fluid.model == FluidModelKind::NavierStokes; }
+
+// ---------------------------------------------------------------- [solver]
+
+Table<SolverParams> solver_table() {
+  using S = SolverParams;
+  return {
+      .doc = "The structure's time integrator (README \"Time integration\").",
+      .entries = {
+          choice("method", &S::method,
+                 "ida: SUNDIALS IDA, variable-step BDF on the index-2 DAE; fixed_step: the "
+                 "paper's fully implicit constant-step scheme (first order)"),
+          real("rtol", &S::rtol, open_between(0, 1), "IDA relative tolerance"),
+          real("atol", &S::atol, above(0), "IDA absolute tolerance"),
+          real("dt", &S::dt, above(0), "fixed_step time step"),
+          integer("max_order", &S::max_order, 1, 5,
+                  "IDA's maximum BDF order; 2 = A-stable (README \"Time integration\")"),
+          real("max_step", &S::max_step, at_least(0), "IDA's maximum step; 0 = no limit"),
+          integer("max_steps", &S::max_steps, 1,
+                  "total step budget of a run (a run that needs more stops, partial)"),
+          real("newton_tol", &S::newton_tol, above(0),
+               "fixed_step Newton tolerance on the scaled update"),
+          integer("newton_max_iter", &S::newton_max_iter, 1,
+                  "fixed_step Newton iteration limit per step"),
+      }};
+}
+
+std::vector<CaseSection> make_case_sections() {
+  using P = Params;
+  return {
+      {table("run", &P::run, run_table())},
+      {flag_section()},
+      {echoed_if(has_flag, table("circuit", &P::circuit, circuit_table())),
+       /*after_case_checks=*/true},
+      {table("fluid", &P::fluid, fluid_table())},
+      {table_array("body", &P::bodies, body_table())},
+      {echoed_if(is_navier_stokes, table("coupling", &P::coupling, coupling_table()))},
+      {table("solver", &P::solver, solver_table()), /*after_case_checks=*/true},
+  };
+}
+
+} // namespace
+
+const std::vector<CaseSection>& case_sections() {
+  static const std::vector<CaseSection> sections = make_case_sections();
+  return sections;
+}
+
+void settle_case(const Section& root, Params& p) {
+  // A case without [flag] is a pure fluid scene, given a fluid; without one, it is a
+  // structure case with the default flag.
+  p.has_flag = root.table()->contains("flag") || p.fluid.model == FluidModelKind::None;
+  check_sections(root, p);
+}
+
+} // namespace piezoflag::config
