@@ -71,8 +71,14 @@ target_link_libraries(piezoflag_fluid PUBLIC fmt::fmt Eigen3::Eigen OpenMP::Open
 
 # --- src: configuration, driver, output, analysis, validation references --
 add_library(piezoflag_core
+  src/types/enum_names.cpp
   src/config.cpp
-  src/case_checks.cpp
+  src/config/section_reader.cpp
+  src/config/schema.cpp
+  src/config/case_schema.cpp
+  src/config/case_checks.cpp
+  src/config/key_reference.cpp
+  src/config/geometry_checks.cpp
   src/drivers/structure_driver.cpp
   src/drivers/flow_driver.cpp
   src/drivers/fsi_driver.cpp

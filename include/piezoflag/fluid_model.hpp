@@ -123,12 +123,9 @@ public:
   virtual std::array<double, 2> force_integral() const = 0;
 };
 
-/// Names of the fluid models make_fluid_model builds, and "none" (vacuum: no fluid object at
-/// all, the structure feels no load), for messages and validation.
-std::vector<std::string> fluid_model_names();
-/// Builds the fluid of [fluid] by its model name; InputError on a bad grid, on "none" (there
-/// is nothing to build: a structure-only run has no fluid) or an unknown name (listing the
-/// valid ones).
+/// Builds the fluid of [fluid] by its model (FluidModelKind, named in the case file);
+/// InputError on a bad grid, or on "none" (vacuum: there is nothing to build, a
+/// structure-only run has no fluid object).
 std::unique_ptr<FluidModel> make_fluid_model(const FluidParams& p);
 
 } // namespace piezoflag

@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "case_checks.hpp"
+#include "config/geometry_checks.hpp"
 #include "drivers/run_directory.hpp"
 #include "output/checkpoint_h5.hpp"
 #include "output/fields_h5.hpp"

@@ -14,7 +14,7 @@
 namespace piezoflag {
 
 RunKind run_kind(const Params& p) {
-  if (p.fluid.model == "none") return RunKind::Structure;
+  if (p.fluid.model == FluidModelKind::None) return RunKind::Structure;
   return p.has_flag || !p.bodies.empty() ? RunKind::Coupled : RunKind::Flow;
 }
 

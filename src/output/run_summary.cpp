@@ -83,7 +83,7 @@ nlohmann::json flow_summary(const Params& p, const FluidModel& f, const std::str
   j["t_reached"] = f.time();
   j["t_end"] = p.run.t_end;
   j["steady"] = steady;
-  j["fluid"] = {{"model", p.fluid.model},
+  j["fluid"] = {{"model", to_string(p.fluid.model)},
                 {"re", p.fluid.ns.re},
                 {"grid", {g.nx, g.ny}},
                 {"spacing", g.h},

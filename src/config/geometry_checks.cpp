@@ -1,8 +1,8 @@
-/// \file case_checks.cpp
+/// \file geometry_checks.cpp
 /// Checks of a case that need more than its keys: where its bodies and flags sit on the
 /// fluid's grid.
 
-#include "case_checks.hpp"
+#include "config/geometry_checks.hpp"
 
 #include <fmt/format.h>
 

@@ -1,5 +1,5 @@
 #pragma once
-/// \file case_checks.hpp
+/// \file geometry_checks.hpp
 /// Input validation that needs the fluid's grid (config.cpp checks each key alone).
 
 #include "piezoflag/fluid_model.hpp"
