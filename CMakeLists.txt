@@ -79,6 +79,7 @@ add_library(piezoflag_core
   src/coupling/fsi_driver.cpp
   src/coupling/checkpoint.cpp
   src/run_directory.cpp
+  src/output/atomic_file.cpp
   src/output/timeseries_csv.cpp
   src/output/summary_json.cpp
   src/output/fields_h5.cpp

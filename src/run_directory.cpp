@@ -2,9 +2,10 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
+#include <stdexcept>
 
 #include "config.hpp"
+#include "output/atomic_file.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
 
@@ -18,9 +19,14 @@ void begin_run_directory(const Params& p, const std::filesystem::path& dir) {
         fmt::format("cannot create run directory '{}': {}", dir.string(), ec.message()));
   output::write_json_atomically(dir / "summary.json",
                                 {{"status", "partial"}, {"reason", "run in progress"}});
-  std::ofstream cfg(dir / "config.toml");
-  cfg << resolved_toml(p);
-  if (!cfg) throw InputError(fmt::format("cannot write '{}'", (dir / "config.toml").string()));
+  // Atomic like every other whole file of the run directory: a restart reads config.toml
+  // back, and a run killed while writing it must not leave half a case there. An
+  // unwritable directory is the user's to fix: InputError (exit 2), as before.
+  try {
+    output::write_text_atomically(dir / "config.toml", resolved_toml(p));
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
 }
 
 } // namespace piezoflag

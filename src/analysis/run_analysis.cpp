@@ -12,6 +12,7 @@
 #include "analysis/spectrum.hpp"
 #include "analysis/time_series.hpp"
 #include "config.hpp"
+#include "output/atomic_file.hpp"
 #include "output/run_reader.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
@@ -199,18 +200,6 @@ namespace {
 
 std::string flag_column(int m, const std::string& name) {
   return m == 0 ? name : fmt::format("flag{}_{}", m + 1, name);
-}
-
-/// Writes text to path via a temporary and a rename, so a reader never sees half a file.
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp.string()));
-    out << text;
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp.string()));
-  }
-  fs::rename(tmp, path);
 }
 
 /// Per-period Cp and its standard error (std of the period values / sqrt(count)).
@@ -502,8 +491,9 @@ nlohmann::json analyze_run(const fs::path& dir, const AnalyzeOptions& opt) {
   }
 
   if (opt.write_files) {
-    if (!fa.local_csv.empty()) write_text_atomically(dir / "analysis_local.csv", fa.local_csv);
-    if (!fa.dmd_csv.empty()) write_text_atomically(dir / "analysis_dmd.csv", fa.dmd_csv);
+    if (!fa.local_csv.empty())
+      output::write_text_atomically(dir / "analysis_local.csv", fa.local_csv);
+    if (!fa.dmd_csv.empty()) output::write_text_atomically(dir / "analysis_dmd.csv", fa.dmd_csv);
     output::write_json_atomically(dir / "analysis.json", j);
     if (fs::exists(dir / "summary.json") && opt.flag == 0) {
       std::ifstream in(dir / "summary.json");

@@ -4,8 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
+
+#include "output/atomic_file.hpp"
 
 namespace piezoflag::output {
 
@@ -236,23 +237,6 @@ std::string xmf_document(const XmfGrid& g, std::span<const double> times) {
          "  </Domain>\n"
          "</Xdmf>\n";
   return out;
-}
-
-/// Writes `text` to `path` through `path`.tmp and a rename, so that a reader (ParaView
-/// reloading, or a crash) never sees half a file.
-void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  auto tmp = path;
-  tmp += ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  bool ok = f != nullptr;
-  if (ok) ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (f) ok = (std::fclose(f) == 0) && ok;
-  std::error_code ec;
-  if (ok) std::filesystem::rename(tmp, path, ec);
-  if (!ok || ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(fmt::format("cannot write XDMF file '{}'", path.string()));
-  }
 }
 
 } // namespace
@@ -538,7 +522,7 @@ void FieldsH5::append_grid(const GridSnapshot& snap) {
 
 void FieldsH5::write_xmf() const {
   const XmfGrid grid{path_.filename().string(), xc_.size(), yc_.size(), grid_rows_};
-  write_file_atomically(xmf_path(), xmf_document(grid, grid_times_));
+  write_text_atomically(xmf_path(), xmf_document(grid, grid_times_));
 }
 
 // Grows `ds` to index + 1 snapshots and writes `values` (one snapshot, row-major) at

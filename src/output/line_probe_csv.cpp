@@ -2,10 +2,11 @@
 
 #include <fmt/format.h>
 
-#include <cstdio>
 #include <iterator>
 #include <stdexcept>
 #include <string>
+
+#include "output/atomic_file.hpp"
 
 namespace piezoflag::output {
 
@@ -47,23 +48,6 @@ std::string csv_text(const LineSample& s) {
   return fmt::to_string(buf);
 }
 
-/// Writes `text` to path.tmp, then renames it over `path`; on failure removes the .tmp.
-void write_atomically(const std::filesystem::path& path, const std::string& text) {
-  auto tmp = path;
-  tmp += ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  bool ok = f != nullptr;
-  if (ok) ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (f) ok = (std::fclose(f) == 0) && ok; // fclose reports a failed final write
-  std::error_code ec;
-  if (ok) std::filesystem::rename(tmp, path, ec);
-  if (!ok || ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error(fmt::format("cannot write line probe file '{}'", path.string()));
-  }
-}
-
 } // namespace
 
 std::filesystem::path line_probe_path(const std::filesystem::path& dir, const std::string& name) {
@@ -72,7 +56,7 @@ std::filesystem::path line_probe_path(const std::filesystem::path& dir, const st
 
 void write_line_probe(const std::filesystem::path& dir, const LineSample& s) {
   check_sample(s);
-  write_atomically(line_probe_path(dir, s.name), csv_text(s));
+  write_text_atomically(line_probe_path(dir, s.name), csv_text(s));
 }
 
 } // namespace piezoflag::output

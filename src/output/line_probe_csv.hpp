@@ -16,8 +16,8 @@ std::filesystem::path line_probe_path(const std::filesystem::path& dir, const st
 ///
 /// Numbers are the shortest decimal text that reads back to the same double (as in
 /// timeseries.csv: at most 17 significant digits, exact round-trip; nan, inf as text).
-/// The file is written to a .tmp beside it and renamed, so a reader sees the old file or
-/// the new one, never half of one; an earlier file of the same name is replaced.
+/// The file is written by write_text_atomically (atomic_file.hpp), so a reader sees the
+/// old file or the new one, never half of one; an earlier file of the same name is replaced.
 ///
 /// Throws std::invalid_argument if the name is empty or not a plain file-name part
 /// (letters, digits, '_', '-', '.'; not starting with '.'), or if x, y, u, v, p differ in

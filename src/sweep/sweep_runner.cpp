@@ -27,6 +27,7 @@
 #include <mpi.h>
 
 #include "config.hpp"
+#include "output/atomic_file.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
 
@@ -155,18 +156,6 @@ std::optional<json> read_json_object(const fs::path& path) {
   } catch (const json::exception&) {
   }
   return std::nullopt;
-}
-
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  fs::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", tmp.string()));
-  }
-  fs::rename(tmp, path);
 }
 
 std::uint64_t fnv1a(std::string_view text) {
@@ -384,7 +373,7 @@ std::vector<CaseRecord> records_from_texts(const std::vector<std::string>& texts
 
 /// Rank 0's closing lines and exit status.
 int finish(const SweepSpec& spec, const std::vector<CaseRecord>& records) {
-  write_text_atomically(spec.out / "sweep.csv", sweep_csv(spec, records));
+  output::write_text_atomically(spec.out / "sweep.csv", sweep_csv(spec, records));
   std::size_t complete = 0, skipped = 0, partial = 0, failed = 0;
   for (const CaseRecord& r : records) {
     complete += r.status == "complete";
@@ -408,8 +397,8 @@ int run_sweep(const SweepSpec& spec, const std::vector<std::string>& hashes,
     if (mpi.size() > 1) pool.prefix = fmt::format("rank {}: ", mpi.rank());
     if (mpi.rank() == 0) {
       fs::create_directories(spec.out);
-      write_text_atomically(spec.out / "sweep.toml", spec.text);
-      write_text_atomically(spec.out / "cases.csv", cases_csv(spec));
+      output::write_text_atomically(spec.out / "sweep.toml", spec.text);
+      output::write_text_atomically(spec.out / "cases.csv", cases_csv(spec));
       fmt::print(stderr, "sweep: {} cases in {} ({} rank{} x {} job{})\n", spec.cases.size(),
                  spec.out.string(), mpi.size(), mpi.size() > 1 ? "s" : "", pool.jobs,
                  pool.jobs > 1 ? "s" : "");
