@@ -79,6 +79,8 @@ add_library(piezoflag_core
   src/coupling/fsi_driver.cpp
   src/coupling/checkpoint.cpp
   src/run_directory.cpp
+  src/model/analytic.cpp
+  src/model/harmonic_state.cpp
   src/output/atomic_file.cpp
   src/output/timeseries_csv.cpp
   src/output/summary_json.cpp
@@ -94,7 +96,6 @@ add_library(piezoflag_core
   src/design_command.cpp
   src/sweep/sweep_file.cpp
   src/sweep/sweep_runner.cpp
-  src/validation/analytic.cpp
   src/validation/cases.cpp
   src/validation/ghia.cpp
   src/bench/bench_structure.cpp

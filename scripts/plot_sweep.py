@@ -236,7 +236,7 @@ def sort_by(rows, key):
 def heave_tip_transfer(omega, m_star, K_star, alpha, beta, omega0):
     """Tip transfer Y(1) of the heaved cantilever, closed form (A4), numpy (any shape).
 
-    The same few lines as src/validation/analytic.cpp: the circuit's denominator
+    The same few lines as src/model/analytic.cpp: the circuit's denominator
     beta (omega0^2 - omega^2) + i omega, the effective complex stiffness
     K_eff = K [1 - alpha^2 beta omega^2 / denominator], kappa^4 = omega^2 / (m K_eff)
     (the corrected A3; m = flag.mass_ratio as in the code's linear model), the principal

@@ -8,7 +8,6 @@
 #include <optional>
 
 #include "analysis/response_mode.hpp"
-#include "validation/measurements.hpp"
 #include "analysis/time_series.hpp"
 #include "config.hpp"
 #include "run_directory.hpp"
@@ -16,6 +15,7 @@
 #include "flow_driver.hpp"
 #include "initial_shape.hpp"
 #include "integrator.hpp"
+#include "model/harmonic_state.hpp"
 #include "output/fields_h5.hpp"
 #include "output/summary_json.hpp"
 #include "output/timeseries_csv.hpp"
@@ -199,10 +199,10 @@ int run_case(const Params& p, const std::filesystem::path& dir, bool progress) {
   if (progress)
     fmt::print(stderr, "piezoflag run: {} segments, t_end = {:g}, method {}, out {}\n", N,
                p.run.t_end, to_string(p.solver.method), dir.string());
-  // A harmonic start is the linear theory's steady state (validation/measurements.hpp).
+  // A harmonic start is the linear theory's steady state (model/harmonic_state.hpp).
   std::optional<InitialState> start;
   if (p.flag.heave.active() && p.flag.heave.start == HeaveStart::Harmonic)
-    start = validation::harmonic_heave_state(p);
+    start = model::harmonic_heave_state(p);
   const RunOutput out = simulate(p, start ? &*start : nullptr, &sink, progress);
   csv.flush();
   nlohmann::json summary = summarize(p, out);

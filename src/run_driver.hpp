@@ -11,17 +11,11 @@
 #include <vector>
 
 #include "beam.hpp"
+#include "model/initial_state.hpp"
 #include "piezoflag/params.hpp"
 #include "piezoflag/results.hpp"
 
 namespace piezoflag {
-
-/// An initial state other than [flag.initial] (e.g. a harmonic state); empty vectors
-/// take the defaults (velocity of the held end, zero voltage and flux).
-struct InitialState {
-  std::vector<Vec2> X, V;
-  std::vector<double> volt, phi;
-};
 
 /// Receives what a run produces, in time order.
 struct RunSink {

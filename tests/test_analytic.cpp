@@ -1,10 +1,10 @@
-// Tests of the exact linear solutions in src/validation/analytic.*: each one checks the
+// Tests of the exact linear solutions in src/model/analytic.*: each one checks the
 // solution against the governing equations themselves (finite differences in s or t),
 // against the closed forms of the paper that DESIGN.md §2 states are printed right
 // (A4, A10), and against energy balances.
 #include <doctest/doctest.h>
 
-#include "validation/analytic.hpp"
+#include "model/analytic.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "analysis/run_analysis.hpp"
+#include "model/analytic.hpp"
 #include "output/run_reader.hpp"
 #include "piezoflag/errors.hpp"
 #include "run_driver.hpp"
-#include "validation/analytic.hpp"
 #include "validation/cases.hpp"
 #include "validation/measurements.hpp"
 

@@ -1,12 +1,13 @@
 // Validation of the structure–circuit solver against exact solutions, conservation
 // laws and observed convergence orders (issue: foundation). Every reference is derived
-// in src/validation/analytic.* and tested there.
+// in src/model/analytic.* and tested there.
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <numbers>
 
 #include "analysis/time_series.hpp"
+#include "initial_shape.hpp"
 #include "validation/cases.hpp"
 
 using namespace piezoflag;

@@ -6,9 +6,9 @@
 #include <fmt/format.h>
 #include <fstream>
 
+#include "model/analytic.hpp"
 #include "piezoflag/errors.hpp"
 #include "run_driver.hpp"
-#include "validation/analytic.hpp"
 
 namespace piezoflag {
 

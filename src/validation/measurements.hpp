@@ -1,23 +1,24 @@
 #pragma once
 /// \file measurements.hpp
 /// Measurements shared by the validation tests and `piezoflag validate`: energy-balance
-/// defect, constraint error, harmonic amplitude, and the exact forced-heave initial state.
+/// defect, constraint error, harmonic amplitude; and the linear theory they compare
+/// against (model/harmonic_state.hpp). Validation sits above the run path: this header
+/// includes run_driver.hpp (RunOutput), and nothing on the run path includes it.
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <complex>
 #include <vector>
 
-#include "beam.hpp"
-#include "initial_shape.hpp"
+#include "model/analytic.hpp"
+#include "model/harmonic_state.hpp"
 #include "run_driver.hpp"
-#include "validation/analytic.hpp"
 
 namespace piezoflag::validation {
 
-inline analytic::LinearBeam linear_beam(const Params& p) {
-  return {p.flag.mass_ratio, p.flag.stiffness, p.circuit.alpha, p.circuit.beta, p.circuit.omega0};
-}
+// The linear theory the validation cases compare against; it lives in model/ because a
+// run's harmonic start needs it too, and the run path must not depend on validation.
+using model::harmonic_heave_state;
+using model::linear_beam;
 
 /// Energy balance defect: max_t |E(t) - E(0) - (w_in - w_r - w_damp)(t)| over the energy scale
 /// max(|E|, w_in, w_r) of the run (E = e_mech + e_elec).
@@ -58,37 +59,6 @@ inline double harmonic_amplitude(const RunOutput& out, double omega, double t0, 
   }
   const Eigen::Vector3d c = A.colPivHouseholderQr().solve(b);
   return std::hypot(c[1], c[2]);
-}
-
-/// The exact harmonic state of the forced-heave cantilever (clamp at s = 0 for a regular
-/// flag, at s = 1 for an inverted one) at t = 0, y = A Im[Y e^{i omega t}].
-inline InitialState harmonic_heave_state(const Params& p) {
-  Beam beam(p.flag, p.circuit);
-  const analytic::LinearBeam lb = linear_beam(p);
-  const double A = p.flag.heave.amplitude, w = p.flag.heave.omega;
-  const int N = p.flag.n_segments;
-  const bool inverted = p.flag.orientation == Orientation::Inverted;
-  std::vector<double> y(N + 1), yt(N + 1);
-  std::vector<analytic::HarmonicShape> shape(N + 1);
-  for (int k = 0; k <= N; ++k) {
-    const double s = double(k) / N;
-    shape[k] = analytic::heave_shape(lb, w, inverted ? 1.0 - s : s);
-    y[k] = A * shape[k].Y.imag();
-    yt[k] = A * w * shape[k].Y.real();
-  }
-  InitialState st;
-  st.X = positions_from_heights(beam, y);
-  st.V.resize(N + 1);
-  for (int k = 0; k <= N; ++k)
-    st.V[k] = Vec2(0.0, yt[k]);
-  if (p.circuit.active()) {
-    for (int i = 0; i < beam.layout().n_curv; ++i) {
-      const auto& h = shape[beam.curvature_node(i)];
-      st.volt.push_back(A * h.V.imag());
-      st.phi.push_back(A * h.Phi.imag());
-    }
-  }
-  return st;
 }
 
 } // namespace piezoflag::validation

@@ -1,4 +1,4 @@
-#include "validation/analytic.hpp"
+#include "model/analytic.hpp"
 
 #include <algorithm>
 #include <cmath>

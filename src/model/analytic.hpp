@@ -2,7 +2,8 @@
 /// \file analytic.hpp
 /// Exact solutions of the *linearized* beam–circuit model (DESIGN.md §2), used as
 /// test oracles for the structure solvers (paper Appendix A.2, re-derived here;
-/// its printed A2, A3, A9, A12 carry conversion typos).
+/// its printed A2, A3, A9, A12 carry conversion typos), and by a run itself for its
+/// harmonic start (harmonic_state.hpp). Depends on Eigen only.
 ///
 /// Linear model, small deflection y(s,t), s in [0,1] measured from the held end:
 ///
