@@ -79,6 +79,7 @@ add_library(piezoflag_core
   src/coupling/fsi_driver.cpp
   src/coupling/checkpoint.cpp
   src/run_directory.cpp
+  src/analyze_command.cpp
   src/model/analytic.cpp
   src/model/harmonic_state.cpp
   src/output/atomic_file.cpp

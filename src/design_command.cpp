@@ -1,8 +1,6 @@
 // `piezoflag design`: the inductor guideline as text or JSON, and --verify by simulation.
 #include "design_command.hpp"
 
-#include "analysis/run_analysis.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,6 +10,7 @@
 #include <tuple>
 #include <utility>
 
+#include "analyze_command.hpp"
 #include "config.hpp"
 #include "piezoflag/errors.hpp"
 #include "run_driver.hpp"
@@ -136,7 +135,7 @@ nlohmann::json run_with(const DesignOptions& o, std::vector<std::string> extra,
   run_case(p, dir, !o.quiet); // a partial run (exit 3) is reported by its status
   // As `piezoflag run` does: the analysis (steady window, spectral omega) into summary.json.
   try {
-    analysis::analyze_run(dir);
+    analyze_run(dir);
   } catch (const std::exception& e) {
     if (!o.quiet) fmt::print(stderr, "warning: analysis of {} failed: {}\n", dir.string(), e.what());
   }

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "analysis/run_analysis.hpp"
+#include "analyze_command.hpp"
 #include "bench/bench_fluid.hpp"
 #include "bench/bench_fsi.hpp"
 #include "bench/bench_structure.hpp"
@@ -70,7 +70,7 @@ void print_analysis(const nlohmann::json& j) {
 /// A run's results stand without it, so a failure here is a warning, not an error.
 void analyze_after_run(const std::filesystem::path& dir, bool quiet) {
   try {
-    analysis::analyze_run(dir);
+    analyze_run(dir);
   } catch (const std::exception& e) {
     fmt::print(stderr, "warning: analysis of {} failed: {}\n", dir.string(), e.what());
     return;
@@ -262,7 +262,7 @@ int main(int argc, char** argv) {
     if (*design) return design_command(dopt);
     if (*analyze) {
       if (afrom >= 0) aopt.from = afrom;
-      const nlohmann::json j = analysis::analyze_run(adir, aopt);
+      const nlohmann::json j = analyze_run(adir, aopt);
       if (ajson)
         fmt::print("{}\n", j.dump(2));
       else

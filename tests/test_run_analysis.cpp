@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "analysis/run_analysis.hpp"
+#include "analyze_command.hpp"
 #include "model/analytic.hpp"
 #include "output/run_reader.hpp"
 #include "piezoflag/errors.hpp"

@@ -11,7 +11,6 @@
 #include "analysis/response_mode.hpp"
 #include "analysis/spectrum.hpp"
 #include "analysis/time_series.hpp"
-#include "config.hpp"
 #include "output/atomic_file.hpp"
 #include "output/run_reader.hpp"
 #include "output/summary_json.hpp"
@@ -355,20 +354,19 @@ FieldAnalysis analyze_fields(const output::BeamFields& f, const Params& p, doubl
   return out;
 }
 
-Params load_run_config(const fs::path& dir) {
+} // namespace
+
+void check_run_directory(const fs::path& dir) {
   if (!fs::is_directory(dir))
     throw InputError(fmt::format("analyze: {} is not a run directory", dir.string()));
   for (const char* f : {"config.toml", "timeseries.csv"})
     if (!fs::exists(dir / f))
-      throw InputError(fmt::format("analyze: {} has no {} (is it a run directory?)",
-                                   dir.string(), f));
-  return load_case((dir / "config.toml").string());
+      throw InputError(
+          fmt::format("analyze: {} has no {} (is it a run directory?)", dir.string(), f));
 }
 
-} // namespace
-
-nlohmann::json analyze_run(const fs::path& dir, const AnalyzeOptions& opt) {
-  const Params p = load_run_config(dir);
+nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const AnalyzeOptions& opt) {
+  check_run_directory(dir);
   const std::vector<FlagParams> flags = all_flags(p);
   if (flags.empty()) throw InputError(fmt::format("analyze: {} has no flag", dir.string()));
   if (opt.flag < 0 || opt.flag >= int(flags.size()))

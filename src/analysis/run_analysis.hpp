@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "piezoflag/params.hpp"
+
 namespace piezoflag::analysis {
 
 /// The steady window of a tip history.
@@ -54,12 +56,20 @@ struct AnalyzeOptions {
   bool write_files = true;    ///< write analysis.json, the CSVs, and update summary.json
 };
 
-/// Analyses the run directory `dir` (config.toml, timeseries.csv, and fields.h5 for the
-/// local energy and the DMD; without beam snapshots in the window those parts are left out
-/// with a note). Returns the analysis.json object; with write_files, also writes
-/// analysis.json, analysis_local.csv (s, energy, curvature) and analysis_dmd.csv (one row
-/// per mode), atomically, and puts the mode and omega into summary.json.
-/// Throws InputError on a missing or unreadable run directory or an out-of-range option.
-nlohmann::json analyze_run(const std::filesystem::path& dir, const AnalyzeOptions& opt = {});
+/// Throws InputError unless `dir` is a directory holding config.toml and timeseries.csv,
+/// the files every run directory starts with (DESIGN.md §6).
+void check_run_directory(const std::filesystem::path& dir);
+
+/// Analyses the run directory `dir` of the case `p` (timeseries.csv, and fields.h5 for
+/// the local energy and the DMD; without beam snapshots in the window those parts are left
+/// out with a note). `p` is the run's own case, as its config.toml holds it: the analysis
+/// reads no case file, so that it depends on the run's outputs only (the command layer,
+/// analyze_command.hpp, reads config.toml). Returns the analysis.json object; with
+/// write_files, also writes analysis.json, analysis_local.csv (s, energy, curvature) and
+/// analysis_dmd.csv (one row per mode), atomically, and puts the mode and omega into
+/// summary.json. Throws InputError on a missing or unreadable run directory or an
+/// out-of-range option.
+nlohmann::json analyze_run_output(const std::filesystem::path& dir, const Params& p,
+                                  const AnalyzeOptions& opt = {});
 
 } // namespace piezoflag::analysis
