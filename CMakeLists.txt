@@ -89,6 +89,7 @@ add_library(piezoflag_core
   src/output/line_probe_csv.cpp
   src/output/run_reader.cpp
   src/analysis/time_series.cpp
+  src/analysis/flag_summary.cpp
   src/analysis/spectrum.cpp
   src/analysis/response_mode.cpp
   src/analysis/dmd.cpp

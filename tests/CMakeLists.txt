@@ -17,7 +17,8 @@ add_executable(piezoflag_tests
   test_run_analysis.cpp
   test_design.cpp
   test_sweep.cpp
-  test_atomic_file.cpp)
+  test_atomic_file.cpp
+  test_flag_summary.cpp)
 target_link_libraries(piezoflag_tests PRIVATE piezoflag_core doctest::doctest)
 target_compile_definitions(piezoflag_tests PRIVATE
   PIEZOFLAG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
