@@ -89,12 +89,17 @@ add_library(piezoflag_core
   src/coupling/checkpoint.cpp
   src/output/checkpoint_h5.cpp
   src/output/run_summary.cpp
+  src/analyze_command.cpp
+  src/model/analytic.cpp
+  src/model/harmonic_state.cpp
+  src/output/atomic_file.cpp
   src/output/timeseries_csv.cpp
   src/output/summary_json.cpp
   src/output/fields_h5.cpp
   src/output/line_probe_csv.cpp
   src/output/run_reader.cpp
   src/analysis/time_series.cpp
+  src/analysis/flag_summary.cpp
   src/analysis/spectrum.cpp
   src/analysis/response_mode.cpp
   src/analysis/dmd.cpp
@@ -103,7 +108,6 @@ add_library(piezoflag_core
   src/design_command.cpp
   src/sweep/sweep_file.cpp
   src/sweep/sweep_runner.cpp
-  src/validation/analytic.cpp
   src/validation/cases.cpp
   src/validation/ghia.cpp
   src/bench/bench_structure.cpp

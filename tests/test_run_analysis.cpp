@@ -9,10 +9,11 @@
 #include <vector>
 
 #include "analysis/run_analysis.hpp"
+#include "analyze_command.hpp"
+#include "model/analytic.hpp"
 #include "output/run_reader.hpp"
 #include "piezoflag/errors.hpp"
 #include "drivers/run_case.hpp"
-#include "validation/analytic.hpp"
 #include "validation/cases.hpp"
 #include "validation/measurements.hpp"
 

@@ -11,7 +11,7 @@
 #include "analysis/response_mode.hpp"
 #include "analysis/spectrum.hpp"
 #include "analysis/time_series.hpp"
-#include "config.hpp"
+#include "output/atomic_file.hpp"
 #include "output/run_reader.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
@@ -201,18 +201,6 @@ std::string flag_column(int m, const std::string& name) {
   return m == 0 ? name : fmt::format("flag{}_{}", m + 1, name);
 }
 
-/// Writes text to path via a temporary and a rename, so a reader never sees half a file.
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp.string()));
-    out << text;
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", tmp.string()));
-  }
-  fs::rename(tmp, path);
-}
-
 /// Per-period Cp and its standard error (std of the period values / sqrt(count)).
 void period_cp(std::span<const double> t, std::span<const double> wr,
                const std::vector<double>& crossings, double& stderr_out) {
@@ -366,20 +354,19 @@ FieldAnalysis analyze_fields(const output::BeamFields& f, const Params& p, doubl
   return out;
 }
 
-Params load_run_config(const fs::path& dir) {
+} // namespace
+
+void check_run_directory(const fs::path& dir) {
   if (!fs::is_directory(dir))
     throw InputError(fmt::format("analyze: {} is not a run directory", dir.string()));
   for (const char* f : {"config.toml", "timeseries.csv"})
     if (!fs::exists(dir / f))
-      throw InputError(fmt::format("analyze: {} has no {} (is it a run directory?)",
-                                   dir.string(), f));
-  return load_case((dir / "config.toml").string());
+      throw InputError(
+          fmt::format("analyze: {} has no {} (is it a run directory?)", dir.string(), f));
 }
 
-} // namespace
-
-nlohmann::json analyze_run(const fs::path& dir, const AnalyzeOptions& opt) {
-  const Params p = load_run_config(dir);
+nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const AnalyzeOptions& opt) {
+  check_run_directory(dir);
   const std::vector<FlagParams> flags = all_flags(p);
   if (flags.empty()) throw InputError(fmt::format("analyze: {} has no flag", dir.string()));
   if (opt.flag < 0 || opt.flag >= int(flags.size()))
@@ -502,8 +489,9 @@ nlohmann::json analyze_run(const fs::path& dir, const AnalyzeOptions& opt) {
   }
 
   if (opt.write_files) {
-    if (!fa.local_csv.empty()) write_text_atomically(dir / "analysis_local.csv", fa.local_csv);
-    if (!fa.dmd_csv.empty()) write_text_atomically(dir / "analysis_dmd.csv", fa.dmd_csv);
+    if (!fa.local_csv.empty())
+      output::write_text_atomically(dir / "analysis_local.csv", fa.local_csv);
+    if (!fa.dmd_csv.empty()) output::write_text_atomically(dir / "analysis_dmd.csv", fa.dmd_csv);
     output::write_json_atomically(dir / "analysis.json", j);
     if (fs::exists(dir / "summary.json") && opt.flag == 0) {
       std::ifstream in(dir / "summary.json");

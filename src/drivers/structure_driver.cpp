@@ -16,7 +16,7 @@
 #include "util/output_schedule.hpp"
 #include "util/progress.hpp"
 #include "util/stopwatch.hpp"
-#include "validation/measurements.hpp"
+#include "model/harmonic_state.hpp"
 
 namespace piezoflag {
 
@@ -113,10 +113,10 @@ int run_structure_case(const Params& p, const std::filesystem::path& dir, bool p
   if (progress)
     fmt::print(stderr, "piezoflag run: {} segments, t_end = {:g}, method {}, out {}\n", N,
                p.run.t_end, to_string(p.solver.method), dir.string());
-  // A harmonic start is the linear theory's steady state (validation/measurements.hpp).
+  // A harmonic start is the linear theory's steady state (model/harmonic_state.hpp).
   std::optional<InitialState> start;
   if (p.flag.heave.active() && p.flag.heave.start == HeaveStart::Harmonic)
-    start = validation::harmonic_heave_state(p);
+    start = model::harmonic_heave_state(p);
   const RunOutput out = simulate(p, start ? &*start : nullptr, &sink, progress);
   csv.flush();
   nlohmann::json summary = summarize(p, out);

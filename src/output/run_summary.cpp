@@ -2,7 +2,7 @@
 
 #include <numbers>
 
-#include "analysis/response_mode.hpp"
+#include "analysis/flag_summary.hpp"
 #include "analysis/time_series.hpp"
 
 namespace piezoflag::output {
@@ -39,25 +39,15 @@ nlohmann::json flag_summary(const Params& p, const std::vector<Sample>& samples,
   j["t_reached"] = t.empty() ? 0.0 : t.back();
   j["t_end"] = p.run.t_end;
   if (t.size() >= 4) {
-    const analysis::PeriodicStats st = analysis::periodic_stats(t, tip);
-    const bool periodic = st.periods >= 1;
-    const double ta = periodic ? st.t_begin : t[t.size() / 2];
-    const double tb = periodic ? st.t_end : t.back();
+    const analysis::FlagSummaryStats st = analysis::flag_summary_stats(
+        t, tip, wr, p.flag.position[1], p.flag.heave.active());
     j["omega"] = st.omega;
     j["periods_analysed"] = st.periods;
-    j["analysis_window"] = {ta, tb};
-    j["tip_amplitude_p2p"] = st.p2p;
-    j["tip_mean_y"] = st.mean;
-    j["Cp"] = tb > ta ? analysis::window_average_rate(t, wr, ta, tb) : 0.0;
-    // The mode map is for flow-induced motion; a heaving clamp's response is just forced.
-    // This is the quick rule over the last half; `analyze` (run at the end of `run`)
-    // replaces it with the one over the detected steady window.
-    analysis::ModeInputs mi;
-    mi.periods = st.periods;
-    mi.p2p = st.p2p;
-    mi.mean = st.mean - p.flag.position[1];
-    mi.period_spread = st.period_spread;
-    j["response_mode"] = p.flag.heave.active() ? std::string("forced") : analysis::classify_mode(mi);
+    j["analysis_window"] = {st.t_begin, st.t_end};
+    j["tip_amplitude_p2p"] = st.tip_p2p;
+    j["tip_mean_y"] = st.tip_mean_y;
+    j["Cp"] = st.cp;
+    j["response_mode"] = st.mode;
   }
   j["max_constraint_err"] = cmax;
   const SolverStats& s = stats;
