@@ -42,6 +42,10 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# --- types: the shared types of include/piezoflag/ and their enum names -----
+add_library(piezoflag_types src/types/enum_names.cpp)
+target_include_directories(piezoflag_types PUBLIC include)
+
 # --- structure: the beam–circuit system (knows nothing of the fluid) -------
 add_library(piezoflag_structure
   structure/beam.cpp
@@ -51,8 +55,8 @@ add_library(piezoflag_structure
   structure/ida_integrator.cpp
   structure/fixed_step_integrator.cpp
   structure/integrator_factory.cpp)
-target_include_directories(piezoflag_structure PUBLIC include structure)
-target_link_libraries(piezoflag_structure PUBLIC
+target_include_directories(piezoflag_structure PUBLIC structure)
+target_link_libraries(piezoflag_structure PUBLIC piezoflag_types
   Eigen3::Eigen fmt::fmt
   SUNDIALS::idas_shared SUNDIALS::sunlinsolklu_shared
   SUNDIALS::sunmatrixsparse_shared SUNDIALS::nvecserial_shared)
@@ -64,66 +68,95 @@ add_library(piezoflag_fluid
   fluid/operator1d.cpp
   fluid/separable_solver.cpp
   fluid/navier_stokes.cpp)
-target_include_directories(piezoflag_fluid PUBLIC include fluid)
-target_include_directories(piezoflag_fluid PRIVATE ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(piezoflag_fluid PUBLIC fmt::fmt Eigen3::Eigen OpenMP::OpenMP_CXX
-  ${CHOLMOD_LIBRARY} LAPACK::LAPACK)
+# Its own headers stay private: the rest of the program sees a fluid only through
+# include/piezoflag/fluid_model.hpp.
+target_include_directories(piezoflag_fluid PRIVATE fluid ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(piezoflag_fluid PUBLIC piezoflag_types
+  PRIVATE fmt::fmt Eigen3::Eigen OpenMP::OpenMP_CXX ${CHOLMOD_LIBRARY} LAPACK::LAPACK)
 
-# --- src: configuration, driver, output, analysis, validation references --
-add_library(piezoflag_core
-  src/types/enum_names.cpp
-  src/config.cpp
-  src/config/section_reader.cpp
-  src/config/schema.cpp
-  src/config/case_schema.cpp
-  src/config/case_checks.cpp
-  src/config/key_reference.cpp
-  src/config/geometry_checks.cpp
-  src/drivers/structure_driver.cpp
-  src/drivers/flow_driver.cpp
-  src/drivers/fsi_driver.cpp
-  src/drivers/run_case.cpp
-  src/drivers/run_directory.cpp
-  src/coupling/feedback_forcing.cpp
-  src/coupling/coupled_system.cpp
-  src/coupling/checkpoint.cpp
-  src/output/checkpoint_h5.cpp
-  src/output/run_summary.cpp
-  src/analyze_command.cpp
-  src/model/analytic.cpp
-  src/model/harmonic_state.cpp
-  src/output/atomic_file.cpp
-  src/output/timeseries_csv.cpp
-  src/output/summary_json.cpp
-  src/output/fields_h5.cpp
-  src/output/line_probe_csv.cpp
-  src/output/run_reader.cpp
+# --- src: one library per layer (docs/architecture.md); each links only the layers
+# below it, so a wrong include shows up as a link error.
+add_library(piezoflag_analysis
   src/analysis/time_series.cpp
   src/analysis/flag_summary.cpp
   src/analysis/spectrum.cpp
   src/analysis/response_mode.cpp
   src/analysis/dmd.cpp
-  src/analysis/run_analysis.cpp
-  src/analysis/inductor_design.cpp
+  src/analysis/inductor_design.cpp)
+target_include_directories(piezoflag_analysis PUBLIC src)
+target_link_libraries(piezoflag_analysis PUBLIC piezoflag_types Eigen3::Eigen fmt::fmt
+  PkgConfig::FFTW3)
+
+add_library(piezoflag_model
+  src/model/analytic.cpp
+  src/model/harmonic_state.cpp)
+target_include_directories(piezoflag_model PUBLIC src)
+target_link_libraries(piezoflag_model PUBLIC piezoflag_structure)
+
+add_library(piezoflag_coupling
+  src/coupling/feedback_forcing.cpp
+  src/coupling/coupled_system.cpp
+  src/coupling/checkpoint.cpp)
+target_include_directories(piezoflag_coupling PUBLIC src)
+target_link_libraries(piezoflag_coupling PUBLIC piezoflag_structure)
+
+add_library(piezoflag_config
+  src/config.cpp
+  src/config/section_reader.cpp
+  src/config/schema.cpp
+  src/config/case_schema.cpp
+  src/config/case_checks.cpp
+  src/config/geometry_checks.cpp
+  src/config/key_reference.cpp)
+target_include_directories(piezoflag_config PUBLIC src)
+target_link_libraries(piezoflag_config PUBLIC piezoflag_types tomlplusplus::tomlplusplus fmt::fmt)
+
+add_library(piezoflag_io
+  src/output/atomic_file.cpp
+  src/output/checkpoint_h5.cpp
+  src/output/run_summary.cpp
+  src/output/timeseries_csv.cpp
+  src/output/summary_json.cpp
+  src/output/fields_h5.cpp
+  src/output/line_probe_csv.cpp
+  src/output/run_reader.cpp
+  src/output/run_analysis.cpp)
+target_include_directories(piezoflag_io PUBLIC src)
+target_link_libraries(piezoflag_io PUBLIC piezoflag_analysis piezoflag_coupling
+  nlohmann_json::nlohmann_json hdf5::hdf5_cpp hdf5::hdf5)
+
+# The run path and the commands beside it (sweep, design, analyze): what `run` needs.
+add_library(piezoflag_core
+  src/drivers/structure_driver.cpp
+  src/drivers/flow_driver.cpp
+  src/drivers/fsi_driver.cpp
+  src/drivers/run_case.cpp
+  src/drivers/run_directory.cpp
+  src/analyze_command.cpp
   src/design_command.cpp
   src/sweep/sweep_file.cpp
-  src/sweep/sweep_runner.cpp
+  src/sweep/sweep_runner.cpp)
+target_include_directories(piezoflag_core PUBLIC src)
+target_link_libraries(piezoflag_core PUBLIC piezoflag_config piezoflag_io piezoflag_model
+  piezoflag_coupling piezoflag_fluid MPI::MPI_CXX)
+
+# Named validation cases and benchmarks: `validate` and `bench`, not `run`.
+add_library(piezoflag_validation
   src/validation/cases.cpp
   src/validation/ghia.cpp
-  src/bench/bench_structure.cpp
-  src/bench/bench_fluid.cpp
-  src/bench/bench_fsi.cpp
   src/validation/fluid_cases.cpp
   src/validation/fsi_cases.cpp)
-target_include_directories(piezoflag_core PUBLIC include src)
-target_link_libraries(piezoflag_core PUBLIC
-  piezoflag_structure piezoflag_fluid
-  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt
-  hdf5::hdf5_cpp hdf5::hdf5 PkgConfig::FFTW3 MPI::MPI_CXX)
-target_compile_definitions(piezoflag_core PRIVATE
+target_link_libraries(piezoflag_validation PUBLIC piezoflag_core)
+
+add_library(piezoflag_bench
+  src/bench/bench_structure.cpp
+  src/bench/bench_fluid.cpp
+  src/bench/bench_fsi.cpp)
+target_link_libraries(piezoflag_bench PUBLIC piezoflag_validation PRIVATE OpenMP::OpenMP_CXX)
+target_compile_definitions(piezoflag_bench PRIVATE
   PIEZOFLAG_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 
-# Ghia et al. (1982) cavity tables: the CSV is compiled into piezoflag_core as a raw
+# Ghia et al. (1982) cavity tables: the CSV is compiled into piezoflag_validation as a raw
 # string literal, so the program needs no data path at run time. file(READ) alone does
 # not make CMake watch the file; CMAKE_CONFIGURE_DEPENDS re-runs the configure step (and
 # so regenerates the .cpp) whenever the CSV is edited.
@@ -149,10 +182,11 @@ std::string_view ghia1982_csv_text() {
 
 } // namespace piezoflag::validation
 ]==])
-target_sources(piezoflag_core PRIVATE ${PIEZOFLAG_GHIA_CPP})
+target_sources(piezoflag_validation PRIVATE ${PIEZOFLAG_GHIA_CPP})
 
 add_executable(piezoflag src/main.cpp)
-target_link_libraries(piezoflag PRIVATE piezoflag_core CLI11::CLI11)
+target_link_libraries(piezoflag PRIVATE piezoflag_core piezoflag_validation piezoflag_bench
+  CLI11::CLI11)
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,12 +1,12 @@
 #pragma once
 /// \file analyze_command.hpp
 /// `piezoflag analyze RUN_DIR` and the analysis at the end of `run`: the command layer's
-/// side of analysis/run_analysis.hpp, which is given the case rather than reading it.
+/// side of output/run_analysis.hpp, which is given the case rather than reading it.
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "analysis/run_analysis.hpp"
+#include "output/run_analysis.hpp"
 
 namespace piezoflag {
 

@@ -974,14 +974,10 @@ max_step = 0
   }
 
   TEST_CASE("docs/case-keys.md is the key reference of the schema the parser reads") {
-    // Regenerate: PIEZOFLAG_WRITE_CASE_KEYS=1 ./build/tests/piezoflag_tests -tc='*case-keys.md*'
+    // Regenerate: ./build/piezoflag keys > docs/case-keys.md
     const std::filesystem::path path =
         std::filesystem::path(PIEZOFLAG_EXAMPLES_DIR).parent_path() / "docs" / "case-keys.md";
     const std::string generated = case_key_reference_markdown();
-    if (std::getenv("PIEZOFLAG_WRITE_CASE_KEYS")) {
-      std::ofstream(path, std::ios::binary) << generated;
-      MESSAGE("wrote " << path.string());
-    }
     std::ifstream in(path, std::ios::binary);
     std::ostringstream committed;
     committed << in.rdbuf();
@@ -1000,8 +996,7 @@ max_step = 0
     CHECK_MESSAGE(same,
                   path.string() << " is not the key reference of the case schema "
                                    "(src/config/case_schema.cpp); regenerate it with\n"
-                                   "  PIEZOFLAG_WRITE_CASE_KEYS=1 ./build/tests/piezoflag_tests "
-                                   "-tc='*case-keys.md*'\n"
+                                   "  ./build/piezoflag keys > docs/case-keys.md\n"
                                 << "first difference at line " << line << ":\n  file:   "
                                 << line_a << "\n  schema: " << line_b);
   }

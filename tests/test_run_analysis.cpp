@@ -1,4 +1,4 @@
-// `piezoflag analyze` (src/analysis/run_analysis.hpp): the steady window on synthetic
+// `piezoflag analyze` (src/output/run_analysis.hpp): the steady window on synthetic
 // histories, and the whole analysis of a forced-heave run against the linear theory.
 #include <cmath>
 #include <doctest/doctest.h>
@@ -8,7 +8,7 @@
 #include <set>
 #include <vector>
 
-#include "analysis/run_analysis.hpp"
+#include "output/run_analysis.hpp"
 #include "analyze_command.hpp"
 #include "model/analytic.hpp"
 #include "output/run_reader.hpp"

@@ -6,19 +6,18 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <vector>
 
 #include "piezoflag/errors.hpp"
 #include "piezoflag/fluid_model.hpp"
 #include "piezoflag/params.hpp"
+#include "util/stopwatch.hpp"
 
 namespace piezoflag {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 struct Timed {
   std::string solver;
@@ -48,16 +47,16 @@ Timed time_solver(const std::string& name, const FluidBenchOptions& opt) {
   }
   Timed t;
   t.solver = name;
-  auto t0 = Clock::now();
+  Stopwatch watch;
   auto f = make_fluid_model(fp);
-  t.setup_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  t.setup_s = watch.seconds();
   for (int k = 0; k < 3; ++k)
     f->step();
   const FlowTimings before = f->timings();
-  t0 = Clock::now();
+  watch.restart();
   for (int k = 0; k < opt.steps; ++k)
     f->step();
-  t.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / opt.steps;
+  t.wall_ms = 1e3 * watch.seconds() / opt.steps;
   const FlowTimings after = f->timings();
   const double s = 1e3 / opt.steps;
   t.per_step = {(after.convection - before.convection) * s,
@@ -78,11 +77,11 @@ double stream_bandwidth() {
   std::vector<double> a(n, 0.0), b(n, 1.0), c(n, 2.0);
   double best = 0;
   for (int rep = 0; rep < 5; ++rep) {
-    const auto t0 = Clock::now();
+    const Stopwatch watch;
 #pragma omp parallel for schedule(static)
     for (std::size_t k = 0; k < n; ++k)
       a[k] = b[k] + 0.5 * c[k];
-    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double s = watch.seconds();
     best = std::max(best, 3.0 * 8.0 * n / s);
   }
   if (a[n / 2] != 2.0) throw std::runtime_error("stream check failed");
@@ -96,9 +95,9 @@ double time_product(int rows, int k) {
   c.noalias() = a * q; // warm-up
   double best = 1e30;
   for (int rep = 0; rep < 10; ++rep) {
-    const auto t0 = Clock::now();
+    const Stopwatch watch;
     c.noalias() = a * q;
-    best = std::min(best, std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    best = std::min(best, 1e3 * watch.seconds());
     a(0, 0) += 1e-300 * c(0, 0); // keep the product live
   }
   return best;

@@ -2,19 +2,18 @@
 
 #include <fmt/format.h>
 
-#include <chrono>
 #include <cmath>
 #include <numbers>
 
 #include "analysis/time_series.hpp"
 #include "drivers/fsi_driver.hpp"
+#include "util/stopwatch.hpp"
 #include "validation/fsi_cases.hpp"
 
 namespace piezoflag {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr double kPaperDt = 2e-4;
 
 struct Window {
@@ -34,9 +33,9 @@ Window measure(Params p, const Checkpoint& c, double window, double fixed_dt, do
   const double sub0 = c.at("flag0/stats", 6)[0];
   const auto it0 = c.arrays.find("iterations");
   const double passes0 = it0 != c.arrays.end() && !it0->second.empty() ? it0->second[0] : 0.0;
-  const auto w0 = Clock::now();
+  const Stopwatch watch;
   const FsiOutput out = simulate_fsi(p, nullptr, true, &ctl);
-  const double wall = std::chrono::duration<double>(Clock::now() - w0).count();
+  const double wall = watch.seconds();
   if (out.status != "complete") throw std::runtime_error("bench fsi: " + out.reason);
   const std::vector<double> t = out.series("t"), y = out.series("tip_y"), wr = out.series("w_r");
   // Half periods: crossings of the mean both ways (a window of ~one period has too few
@@ -79,11 +78,11 @@ int bench_fsi(const FsiBenchOptions& opt) {
   sink.on_checkpoint = [&](const Checkpoint& c) { ck = c, have = true; };
   FsiControl ctl;
   ctl.stop_at = 0.0; // stop at the first checkpoint
-  const auto w0 = Clock::now();
+  const Stopwatch watch;
   simulate_fsi(p, &sink, true, &ctl);
   if (!have) throw std::runtime_error("bench fsi: the spin-up wrote no checkpoint");
   fmt::print("spin-up to t = {:.4g}: {:.0f} s wall\n", ck.t,
-             std::chrono::duration<double>(Clock::now() - w0).count());
+             watch.seconds());
 
   std::vector<Window> ours;
   std::vector<std::string> labels;

@@ -60,7 +60,7 @@ std::string key_row(const config::KeyDoc& k) {
 constexpr std::string_view kPreamble = R"(# Case-file keys
 
 <!-- Generated from the case schema (src/config/case_schema.cpp); do not edit by hand.
-     Regenerate: PIEZOFLAG_WRITE_CASE_KEYS=1 ./build/tests/piezoflag_tests -tc='*case-keys.md*'
+     Regenerate: ./build/piezoflag keys > docs/case-keys.md
      (the test suite `config` fails while this file and the schema disagree). -->
 
 Every key of a case file, as the parser reads it (`src/config/case_schema.cpp`). Every key

@@ -30,6 +30,7 @@
 #include "output/atomic_file.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
+#include "util/stopwatch.hpp"
 
 extern char** environ;
 
@@ -37,7 +38,6 @@ namespace piezoflag::sweep {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
 // ---------------------------------------------------------------- MPI
@@ -204,7 +204,7 @@ struct Pool {
 struct Running {
   pid_t pid;
   std::size_t index;
-  Clock::time_point start;
+  Stopwatch start;
 };
 
 std::string case_label(const SweepSpec& spec, std::size_t i) {
@@ -320,7 +320,7 @@ std::vector<CaseRecord> run_share(const Pool& pool, const std::vector<std::size_
       report(i, "failed (" + error + ")");
       return;
     }
-    running.push_back({pid, i, Clock::now()});
+    running.push_back({pid, i, Stopwatch()});
   };
 
   while (next < mine.size() || !running.empty()) {
@@ -339,7 +339,7 @@ std::vector<CaseRecord> run_share(const Pool& pool, const std::vector<std::size_
       const fs::path dir = case_dir(spec, r.index);
       std::string why;
       const std::string status = status_of_exit(wait_status, dir, why);
-      const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
+      const double seconds = r.start.seconds();
       records.push_back({r.index, status, false, read_run_results(dir)});
       write_case_mark(spec, r.index, (*pool.hashes)[r.index], status);
       std::string what = fmt::format("{} in {:.1f} s", status, seconds);

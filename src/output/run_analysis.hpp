@@ -1,7 +1,9 @@
 #pragma once
 /// \file run_analysis.hpp
 /// `piezoflag analyze RUN_DIR`: the paper's analysis of one finished (or partial) run,
-/// written to analysis.json and CSV files beside the run's own files.
+/// written to analysis.json and CSV files beside the run's own files. It lives with the
+/// output because it reads a run directory back and writes into it; the numerics it calls
+/// are in src/analysis/.
 ///
 /// Over a window of whole periods after the transient (detected, or from --from):
 /// omega (spectral peak of the tip, refined), peak-to-peak amplitude, mean deflection,

@@ -1,4 +1,4 @@
-#include "analysis/run_analysis.hpp"
+#include "output/run_analysis.hpp"
 
 #include <algorithm>
 #include <cmath>
