@@ -6,12 +6,15 @@ RUN_DIR holds line_u_vertical.csv and line_v_horizontal.csv (examples/cavity_re*
 RE is 100 or 1000. Writes RUN_DIR/cavity_centrelines.png and prints the max deviations
 (from the line samples, interpolated linearly to Ghia's points).
 """
-import csv
 import os
 import sys
 
 import matplotlib
 import numpy as np
+
+# The repository's python/ (piezoflag.read_run), also without the set-up's .pth file.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import piezoflag  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -21,14 +24,19 @@ GHIA = os.path.join(HERE, "..", "src", "validation", "data", "ghia1982_cavity.cs
 
 
 def ghia(table, re):
-    rows = [r for r in csv.reader(open(GHIA)) if r and not r[0].startswith("#")][1:]
-    pts = sorted((float(r[2]), float(r[3])) for r in rows if r[0] == table and r[1] == str(re))
-    return np.array(pts)
+    """(coord, value) rows of Ghia's table `table` at `re`, sorted by coord."""
+    g = piezoflag.read_table(GHIA, comment="#")
+    g = g[(g["table"] == table) & (g["re"] == re)].sort_values("coord")
+    return g[["coord", "value"]].to_numpy(dtype=float)
 
 
 def main(run, re):
-    u = np.loadtxt(os.path.join(run, "line_u_vertical.csv"), delimiter=",", skiprows=1)
-    v = np.loadtxt(os.path.join(run, "line_v_horizontal.csv"), delimiter=",", skiprows=1)
+    lines = piezoflag.read_run(run).lines  # line_<name>.csv: columns x, y, u, v, p
+    for name in ("u_vertical", "v_horizontal"):
+        if name not in lines:
+            sys.exit(f"plot_cavity.py: {os.path.join(run, 'line_' + name + '.csv')} not found")
+    u = lines["u_vertical"][["x", "y", "u", "v", "p"]].to_numpy(dtype=float)
+    v = lines["v_horizontal"][["x", "y", "u", "v", "p"]].to_numpy(dtype=float)
     gu, gv = ghia("u_vertical", re), ghia("v_horizontal", re)
     du = np.max(np.abs(np.interp(gu[:, 0], u[:, 1], u[:, 2]) - gu[:, 1]))
     dv = np.max(np.abs(np.interp(gv[:, 0], v[:, 0], v[:, 3]) - gv[:, 1]))

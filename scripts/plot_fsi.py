@@ -19,67 +19,63 @@ Filled vorticity contours (RdBu_r, clipped at +-vmax), the flag as a thick black
 it wrote; exits non-zero with a message when a file or dataset is missing.
 """
 import argparse
-import csv
 import os
 import sys
 
-os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")  # read a run that is still going
+import matplotlib
+import numpy as np
 
-import h5py  # noqa: E402
-import matplotlib  # noqa: E402
-import numpy as np  # noqa: E402
+# The repository's python/ (piezoflag.read_run), also without the set-up's .pth file.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import piezoflag  # noqa: E402  (reads fields.h5 without a lock: runs still going too)
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-try:
-    import tomllib
-except ImportError:  # Python < 3.11: no cylinders drawn
-    tomllib = None
 
 
 def fail(msg):
     sys.exit(f"plot_fsi.py: error: {msg}")
 
 
-def need(f, name, path):
-    if name not in f:
-        fail(f"{path}: dataset '/{name}' is missing")
-    return f[name]
+def need(group, name, path, prefix=""):
+    if name not in group:
+        fail(f"{path}: dataset '/{prefix}{name}' is missing")
+    return group[name]
 
 
 def load_fields(run):
     """Grid, fluid times and (if the run has a flag) beam times and node positions."""
-    path = os.path.join(run, "fields.h5")
+    path = run.path("fields.h5")
     if not os.path.isfile(path):
         fail(f"{path} not found (run with field_dt > 0)")
     try:
-        f = h5py.File(path, "r")
+        f = run.fields()
     except OSError as e:
         fail(f"cannot open {path}: {e}")
-    if "fluid" not in f:
+    if not f.fluid:
         fail(f"{path}: group '/fluid' is missing (not a grid-fluid run?)")
-    d = {k: need(f, "fluid/" + k, path)[()] for k in ("xc", "yc", "time")}
-    d["vort"] = need(f, "fluid/vorticity", path)
+    d = {k: need(f.fluid, k, path, "fluid/")[()] for k in ("xc", "yc", "time")}
+    d["vort"] = need(f.fluid, "vorticity", path, "fluid/")
     if len(d["time"]) == 0 or d["vort"].shape[0] == 0:
         fail(f"{path}: no fluid snapshots stored yet")
     if d["vort"].shape[1:] != (len(d["yc"]), len(d["xc"])):
         fail(f"{path}: /fluid/vorticity has shape {d['vort'].shape}, expected "
              f"(n, {len(d['yc'])}, {len(d['xc'])})")
-    d["has_beam"] = any(k in f for k in ("time", "x", "y"))  # without_beam(): none of them
+    d["has_beam"] = any(k in f.flag for k in ("time", "x", "y"))  # without_beam(): none
     if d["has_beam"]:
-        d["bt"], d["bx"], d["by"] = (need(f, k, path)[()] for k in ("time", "x", "y"))
+        d["bt"], d["bx"], d["by"] = (need(f.flag, k, path)[()] for k in ("time", "x", "y"))
     d["file"] = f
     return d
 
 
 def load_cylinders(run):
     """(center, diameter) of every [[body]] kind = "cylinder" in RUN_DIR/config.toml."""
-    path = os.path.join(run, "config.toml")
-    if tomllib is None or not os.path.isfile(path):
+    if not run.has("config.toml"):
         return []
-    with open(path, "rb") as fh:
-        bodies = tomllib.load(fh).get("body", [])
+    try:
+        bodies = run.config.get("body", [])
+    except RuntimeError:  # Python < 3.11: no cylinders drawn
+        return []
     return [(b["center"], b["diameter"]) for b in bodies
             if b.get("kind") == "cylinder" and "center" in b and "diameter" in b]
 
@@ -135,24 +131,19 @@ def plot_vorticity(d, cyls, args, out):
 
 
 def read_csv(run):
-    """Path and {column: values} of RUN_DIR/timeseries.csv (header row, then numbers)."""
-    path = os.path.join(run, "timeseries.csv")
+    """Path and {column: values} of RUN_DIR/timeseries.csv (piezoflag.read_run)."""
+    path = run.path("timeseries.csv")
     if not os.path.isfile(path):
         fail(f"{path} not found")
-    with open(path, newline="") as fh:
-        reader = csv.reader(fh)
-        header = next(reader, None)
-        if not header:
-            fail(f"{path} is empty")
-        try:  # a row cut short by a run still writing is skipped
-            rows = [[float(v) for v in r] for r in reader if len(r) == len(header)]
-        except ValueError as e:
-            fail(f"{path}: {e}")
-    if not rows:
+    try:
+        ts = run.timeseries
+    except ValueError as e:
+        fail(f"{path}: {e}")
+    if len(ts) == 0:
         fail(f"{path} has no data rows")
-    if "t" not in header:
+    if "t" not in ts.columns:
         fail(f"{path}: column 't' is missing")
-    return path, dict(zip(header, np.array(rows).T))
+    return path, {c: ts[c].to_numpy(dtype=float) for c in ts.columns}
 
 
 def history_panels(path, c, has_beam):
@@ -208,9 +199,10 @@ def main():
         fail("--xlim and --ylim need X0 < X1 and Y0 < Y1")
     out = args.out or args.run
     os.makedirs(out, exist_ok=True)
-    d, (csv_path, cols) = load_fields(args.run), read_csv(args.run)  # check inputs first
+    run = piezoflag.read_run(args.run)
+    d, (csv_path, cols) = load_fields(run), read_csv(run)  # check inputs first
     panels, fname = history_panels(csv_path, cols, d["has_beam"])
-    print(plot_vorticity(d, load_cylinders(args.run), args, out))
+    print(plot_vorticity(d, load_cylinders(run), args, out))
     if panels:
         print(plot_history(cols, panels, fname, out))
 

@@ -26,11 +26,14 @@ Writes PNGs (dpi 150) into SWEEP_DIR (or DIR), prints one line per figure; exit 
 message when sweep.csv, a column or a needed varied key is missing.
 """
 import argparse
-import csv
 import math
 import os
 import sys
 import tomllib
+
+# The repository's python/ (piezoflag.read_sweep), also without the set-up's .pth file.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import piezoflag  # noqa: E402
 
 import matplotlib
 import numpy as np
@@ -78,14 +81,17 @@ def fail(msg):
     sys.exit(2)
 
 
-def to_value(text):
-    """A sweep.csv cell: float, NaN for an empty cell, else the string."""
-    if text == "":
-        return math.nan
-    try:
-        return float(text)
-    except ValueError:
-        return text
+def to_value(v):
+    """A sweep.csv cell as the figures want it: a float (NaN for an empty cell), else the
+    string."""
+    if isinstance(v, str):
+        if v == "":
+            return math.nan
+        try:
+            return float(v)
+        except ValueError:
+            return v
+    return float(v)
 
 
 def fmt_value(v):
@@ -105,39 +111,25 @@ def key_equals(key, v):
 # ---------------------------------------------------------------------------------------
 
 class Sweep:
-    """sweep.csv as rows of {column: value}, the varied keys, and the cases' config.toml."""
+    """sweep.csv as rows of {column: value} (numbers as floats, empty cells NaN, status and
+    mode as text), the varied keys, and the cases' config.toml: piezoflag.read_sweep's
+    table, in the rows the figures below walk over."""
 
     def __init__(self, path):
+        try:
+            self.data = piezoflag.read_sweep(path)
+        except (OSError, ValueError) as e:
+            fail(str(e))
         self.dir = path
-        csv_path = os.path.join(path, "sweep.csv")
-        if not os.path.isfile(csv_path):
-            fail(f"{csv_path} not found (make it with `piezoflag sweep SWEEP.toml --out "
-                 f"{path}`)")
-        with open(csv_path, newline="") as fh:
-            reader = csv.reader(fh)
-            try:
-                self.columns = next(reader)
-            except StopIteration:
-                fail(f"{csv_path} is empty")
-            raw = [r for r in reader if r]
-        for col in ("case", "status"):
-            if col not in self.columns:
-                fail(f"{csv_path}: column '{col}' is missing (header: {','.join(self.columns)})")
-        if self.columns[0] != "case":
-            fail(f"{csv_path}: the first column must be 'case', got '{self.columns[0]}'")
-        # The varied keys sit between `case` and `status`.
-        self.varied = self.columns[1:self.columns.index("status")]
+        table = self.data.table
+        self.columns = list(table.columns)
+        self.varied = self.data.varied
         self.rows = []
-        for r in raw:
-            if len(r) != len(self.columns):
-                fail(f"{csv_path}: a row has {len(r)} cells, the header {len(self.columns)}")
-            row = {c: (t if c in ("status", "mode") else to_value(t))
-                   for c, t in zip(self.columns, r)}
+        for rec in table.to_dict("records"):
+            row = {c: (v if c in piezoflag.sweepdir.TEXT_COLUMNS else to_value(v))
+                   for c, v in rec.items()}
             row["case"] = int(row["case"])
             self.rows.append(row)
-        if not self.rows:
-            fail(f"{csv_path} has no cases")
-        self._digits = max(4, len(str(len(self.rows) - 1)))
         self._configs = {}
 
     def need_columns(self, figure, *cols):
@@ -150,10 +142,8 @@ class Sweep:
         """The case's config.toml as a dict ({} when it is not there)."""
         i = row["case"]
         if i not in self._configs:
-            path = os.path.join(self.dir, f"case_{i:0{self._digits}d}", "config.toml")
             try:
-                with open(path, "rb") as fh:
-                    self._configs[i] = tomllib.load(fh)
+                self._configs[i] = self.data.run(i).config
             except (OSError, tomllib.TOMLDecodeError):
                 self._configs[i] = {}
         return self._configs[i]

@@ -4,26 +4,28 @@
 Usage: /usr/bin/python3 scripts/plot_work_precision.py DIR/work_precision.csv
 Writes work_precision.png beside the CSV.
 """
-import csv
 import os
 import sys
 
 import matplotlib
+
+# The repository's python/ (piezoflag.read_table), also without the set-up's .pth file.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import piezoflag  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
 def main(path):
-    rows = list(csv.DictReader(open(path)))
+    table = piezoflag.read_table(path)
     fig, ax = plt.subplots(figsize=(6, 4.5))
     for method, marker in (("ida", "o-"), ("fixed_step", "s-")):
-        pts = [r for r in rows if r["method"] == method and r["status"] == "complete"]
-        err = [float(r["err_semi"]) for r in pts]
-        cpu = [float(r["cpu_s"]) for r in pts]
+        pts = table[(table["method"] == method) & (table["status"] == "complete")]
+        err, cpu = pts["err_semi"].to_numpy(float), pts["cpu_s"].to_numpy(float)
         ax.loglog(err, cpu, marker, label=method)
-        for r, e, c in zip(pts, err, cpu):
-            ax.annotate(f'{float(r["setting"]):.0e}', (e, c), fontsize=7,
+        for setting, e, c in zip(pts["setting"].to_numpy(float), err, cpu):
+            ax.annotate(f"{setting:.0e}", (e, c), fontsize=7,
                         textcoords="offset points", xytext=(4, 4))
     ax.axvline(1e-4, color="grey", ls=":", label="err = 1e-4")
     ax.set_xlabel(r"max $|y(0.5,t) - y_{exact}| / a$ over $t \in [0, 20]$")
