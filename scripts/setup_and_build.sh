@@ -9,7 +9,7 @@ packages=(
   libsundials-dev libsuitesparse-dev liblapack-dev libeigen3-dev libhdf5-dev
   doctest-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libfftw3-dev libopenmpi-dev openmpi-bin pkg-config
-  python3-numpy python3-matplotlib python3-h5py
+  python3-numpy python3-matplotlib python3-h5py python3-pandas
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -20,6 +20,15 @@ if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -q
   apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+# `import piezoflag` for Debian's /usr/bin/python3: a .pth file naming this clone's python/
+# (rewritten each time, so it follows the clone that last ran this script).
+pth=/usr/lib/python3/dist-packages/piezoflag.pth
+if [ -d "$(dirname "$pth")" ] && [ -w "$(dirname "$pth")" ]; then
+  printf '%s\n' "$PWD/python" >"$pth"
+else
+  echo "note: cannot write $pth; use PYTHONPATH=$PWD/python for import piezoflag" >&2
 fi
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release

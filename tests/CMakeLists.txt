@@ -42,3 +42,11 @@ add_test(NAME cli_plot_sweep
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_sweep.sh $<TARGET_FILE:piezoflag>
           ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/scripts/plot_sweep.py)
 set_tests_properties(cli_plot_sweep PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+
+# The Python package (python/piezoflag) against runs of the built program: Debian's
+# interpreter (it sees python3-numpy/-pandas/-h5py), the repository's python/ on the path
+# (so the test needs no set-up step), about 5 s. Exit 77 (skip) without those packages.
+add_test(NAME python_package
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/run_tests.py)
+set_tests_properties(python_package PROPERTIES LABELS unit SKIP_RETURN_CODE 77
+  ENVIRONMENT "PIEZOFLAG_EXE=$<TARGET_FILE:piezoflag>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;OMP_NUM_THREADS=1")
