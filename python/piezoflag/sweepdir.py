@@ -39,8 +39,8 @@ class Sweep:
         if names[0] != "case":
             raise ValueError(f"{csv_path}: the first column must be 'case', got '{names[0]}'")
         try:
-            self.table = pd.read_csv(io.StringIO(text), float_precision="round_trip", converters={
-                c: str for c in TEXT_COLUMNS if c in names})
+            self.table = pd.read_csv(io.StringIO(text), float_precision="round_trip",
+                                     converters={c: str for c in TEXT_COLUMNS if c in names})
         except pd.errors.ParserError as e:
             raise ValueError(f"{csv_path}: {e}") from None
         if len(self.table) == 0:
@@ -48,7 +48,8 @@ class Sweep:
         self.csv_path = csv_path
         self.varied = list(names[1:list(names).index("status")])
         cases_path = os.path.join(self.dir, "cases.csv")
-        self.cases = pd.read_csv(cases_path, float_precision="round_trip") if os.path.isfile(cases_path) else None
+        self.cases = (pd.read_csv(cases_path, float_precision="round_trip")
+                      if os.path.isfile(cases_path) else None)
         n = len(self.cases) if self.cases is not None else len(self.table)
         self._digits = max(4, len(str(max(n - 1, 0))))
         self._runs = {}

@@ -1,8 +1,8 @@
 """The piezoflag Python package against runs of the built executable.
 
-Run by ctest (python_package, label unit):
-    /usr/bin/python3 -m unittest discover -s tests/python -v
-with PIEZOFLAG_EXE = the built executable and PYTHONPATH = the repository's python/.
+Run by ctest (python_package, label unit) through run_tests.py; by hand:
+    PIEZOFLAG_EXE=build/piezoflag /usr/bin/python3 -m unittest discover -s tests/python -v
+(the repository's python/ is put on the path here; the executable defaults to build/).
 Makes, in a temporary directory: a heaved cantilever to t = 1 (structure only, N = 20,
 field snapshots every 0.1), a flow-structure run of the inverted piezoelectric flag on a
 coarse grid to t = 0.05, and a 2-case sweep; reads them back and checks columns, shapes,
@@ -216,6 +216,26 @@ class SweepDir(Base):
     def test_missing(self):
         with self.assertRaises(FileNotFoundError):
             piezoflag.read_sweep(self.tmp)
+
+
+class Errors(Base):
+    def test_bad_case_raises_with_the_message(self):
+        with self.assertRaises(piezoflag.PiezoflagError) as cm:
+            piezoflag.run(os.path.join(EXAMPLES, "heave_cantilever_rc.toml"),
+                          out=os.path.join(self.tmp, "bad"), set={"run.no_such_key": 1})
+        self.assertEqual(cm.exception.returncode, 2)
+        self.assertIn("no_such_key", str(cm.exception))
+
+
+class Table(unittest.TestCase):
+    def test_row_cut_short_is_left_out(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "timeseries.csv")
+            with open(path, "w") as fh:
+                fh.write("t,tip_y\n0,0.1\n0.01,0.125\n0.02,0.1")  # a run writing row 3
+            t = piezoflag.read_table(path)
+            self.assertEqual(list(t.columns), ["t", "tip_y"])
+            self.assertEqual(list(t["tip_y"]), [0.1, 0.125])
 
 
 class Toml(unittest.TestCase):
