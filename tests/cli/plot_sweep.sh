@@ -13,8 +13,8 @@ exe=$1
 examples=$2
 script=$3
 py=/usr/bin/python3
-if ! $py -c "import numpy, matplotlib, tomllib" 2>/dev/null; then
-  echo "skip: $py lacks numpy, matplotlib or tomllib (apt-get install python3-matplotlib)"
+if ! $py -c "import numpy, matplotlib, pandas, tomllib" 2>/dev/null; then
+  echo "skip: $py lacks numpy, matplotlib, pandas or tomllib (apt-get install python3-matplotlib python3-pandas)"
   exit 77
 fi
 work=$(mktemp -d)
