@@ -191,15 +191,9 @@ int write_fsi_run(const Params& p, const std::filesystem::path& dir, bool progre
   output::TimeSeriesCsv csv =
       resume ? output::TimeSeriesCsv::resume(dir / "timeseries.csv", columns, t_keep)
              : output::TimeSeriesCsv(dir / "timeseries.csv", columns);
-  const int N = p.flag.n_segments;
-  std::vector<double> s_nodes(N + 1), s_mid(N);
-  for (int k = 0; k <= N; ++k)
-    s_nodes[k] = double(k) / N;
-  for (int k = 0; k < N; ++k)
-    s_mid[k] = (k + 0.5) / N;
   output::FieldsH5 fields_file =
       resume ? output::FieldsH5::reopen(dir / "fields.h5", t_keep)
-             : (p.has_flag ? output::FieldsH5(dir / "fields.h5", s_nodes, s_mid)
+             : (p.has_flag ? output::FieldsH5::for_beam(dir / "fields.h5", p.flag.n_segments)
                            : output::FieldsH5::without_beam(dir / "fields.h5"));
   output::FieldsH5* fields = &fields_file;
   bool grid_added = fields->has_grid();

@@ -99,20 +99,14 @@ nlohmann::json summarize(const Params& p, const RunOutput& out) {
 int run_structure_case(const Params& p, const std::filesystem::path& dir, bool progress) {
   begin_run_directory(p, dir);
   output::TimeSeriesCsv csv(dir / "timeseries.csv", sample_columns());
-  const int N = p.flag.n_segments;
-  std::vector<double> s_nodes(N + 1), s_mid(N);
-  for (int k = 0; k <= N; ++k)
-    s_nodes[k] = double(k) / N;
-  for (int k = 0; k < N; ++k)
-    s_mid[k] = (k + 0.5) / N;
-  output::FieldsH5 fields(dir / "fields.h5", s_nodes, s_mid);
+  output::FieldsH5 fields = output::FieldsH5::for_beam(dir / "fields.h5", p.flag.n_segments);
   RunSink sink;
   sink.on_sample = [&](const Sample& s) { csv.append(sample_values(s)); };
   sink.on_field = [&](const FieldSnapshot& f) { fields.append(f); };
 
   if (progress)
-    fmt::print(stderr, "piezoflag run: {} segments, t_end = {:g}, method {}, out {}\n", N,
-               p.run.t_end, to_string(p.solver.method), dir.string());
+    fmt::print(stderr, "piezoflag run: {} segments, t_end = {:g}, method {}, out {}\n",
+               p.flag.n_segments, p.run.t_end, to_string(p.solver.method), dir.string());
   // A harmonic start is the linear theory's steady state (model/harmonic_state.hpp).
   std::optional<InitialState> start;
   if (p.flag.heave.active() && p.flag.heave.start == HeaveStart::Harmonic)

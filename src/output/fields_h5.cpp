@@ -267,6 +267,16 @@ FieldsH5::FieldsH5(const std::filesystem::path& path, NoBeam)
   flush("creating the file");
 }
 
+FieldsH5 FieldsH5::for_beam(const std::filesystem::path& path, int n_segments) {
+  const int N = n_segments;
+  std::vector<double> s_nodes(N + 1), s_mid(N);
+  for (int k = 0; k <= N; ++k)
+    s_nodes[k] = double(k) / N;
+  for (int k = 0; k < N; ++k)
+    s_mid[k] = (k + 0.5) / N;
+  return FieldsH5(path, s_nodes, s_mid);
+}
+
 FieldsH5 FieldsH5::without_beam(const std::filesystem::path& path) {
   return FieldsH5(path, NoBeam{});
 }

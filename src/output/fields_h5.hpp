@@ -59,6 +59,10 @@ public:
   FieldsH5(const std::filesystem::path& path, std::span<const double> s_nodes,
            std::span<const double> s_mid);
 
+  /// The same for a beam of n_segments equal segments: nodes s_k = k/N, midpoints
+  /// (k + 1/2)/N.
+  static FieldsH5 for_beam(const std::filesystem::path& path, int n_segments);
+
   /// Creates (truncates) `path` with no beam datasets, for a scene without a beam;
   /// status is "partial". append() then throws; add_grid() adds the fluid group.
   static FieldsH5 without_beam(const std::filesystem::path& path);
