@@ -8,12 +8,19 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# The test suite (tests/) and doctest: on unless -DBUILD_TESTING=OFF (the CTest convention).
+option(BUILD_TESTING "Build the tests" ON)
 
 # Every dependency is a Debian 12 package (see README "Set-up").
 find_package(SUNDIALS 6.4 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
-find_package(doctest REQUIRED)
+if(BUILD_TESTING)
+  find_package(doctest REQUIRED)
+endif()
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
@@ -35,16 +42,33 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 # translation units. No contraction into FMAs outside Eigen's kernels, so that the
 # structure's arithmetic is the same as in a plain build. AVX-512 stays off so that
 # valgrind (callgrind profiles) can run the binary.
-option(PIEZOFLAG_NATIVE "Compile for this machine's CPU (-march=native)" ON)
+# A build configured for installation (CMAKE_INSTALL_PREFIX given) is portable unless
+# asked (-DPIEZOFLAG_NATIVE=ON); the build tree of README "Set-up" stays native.
+if(CMAKE_INSTALL_PREFIX_INITIALIZED_TO_DEFAULT)
+  set(PIEZOFLAG_NATIVE_DEFAULT ON)
+else()
+  set(PIEZOFLAG_NATIVE_DEFAULT OFF)
+endif()
+option(PIEZOFLAG_NATIVE "Compile for this machine's CPU (-march=native)"
+  ${PIEZOFLAG_NATIVE_DEFAULT})
+set(PIEZOFLAG_NATIVE_FLAGS -march=native -mno-avx512f -ffp-contract=off)
 if(PIEZOFLAG_NATIVE)
-  add_compile_options(-march=native -mno-avx512f -ffp-contract=off)
+  add_compile_options(${PIEZOFLAG_NATIVE_FLAGS})
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 # --- types: the shared types of include/piezoflag/ and their enum names -----
 add_library(piezoflag_types src/types/enum_names.cpp)
-target_include_directories(piezoflag_types PUBLIC include)
+target_include_directories(piezoflag_types PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# An outside project that links an installed native build compiles Eigen's inline code
+# with the same flags (alignment must agree across translation units).
+if(PIEZOFLAG_NATIVE)
+  target_compile_options(piezoflag_types INTERFACE
+    "$<INSTALL_INTERFACE:${PIEZOFLAG_NATIVE_FLAGS}>")
+endif()
 
 # --- structure: the beam–circuit system (knows nothing of the fluid) -------
 add_library(piezoflag_structure
@@ -55,7 +79,9 @@ add_library(piezoflag_structure
   structure/ida_integrator.cpp
   structure/fixed_step_integrator.cpp
   structure/integrator_factory.cpp)
-target_include_directories(piezoflag_structure PUBLIC structure)
+target_include_directories(piezoflag_structure PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/structure>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag/structure>)
 target_link_libraries(piezoflag_structure PUBLIC piezoflag_types
   Eigen3::Eigen fmt::fmt
   SUNDIALS::idas_shared SUNDIALS::sunlinsolklu_shared
@@ -74,6 +100,28 @@ target_include_directories(piezoflag_fluid PRIVATE fluid ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(piezoflag_fluid PUBLIC piezoflag_types
   PRIVATE fmt::fmt Eigen3::Eigen OpenMP::OpenMP_CXX ${CHOLMOD_LIBRARY} LAPACK::LAPACK)
 
+# --- provenance: version, git commit, build, host and date for every output file ----
+# (src/util/provenance.hpp). git describe runs at every build (cmake/git_describe.cmake),
+# rewriting its .cpp only when the text changes; the rest is known at configure time and
+# written at the end of this file, once every compile option is known.
+set(PIEZOFLAG_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(PIEZOFLAG_GIT_CPP ${PIEZOFLAG_GENERATED}/git_describe.cpp)
+set(PIEZOFLAG_BUILD_INFO_CPP ${PIEZOFLAG_GENERATED}/build_info.cpp)
+add_custom_target(piezoflag_git_describe
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${PIEZOFLAG_GIT_CPP}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/git_describe.cmake
+  BYPRODUCTS ${PIEZOFLAG_GIT_CPP}
+  COMMENT "git describe for the provenance"
+  VERBATIM)
+add_library(piezoflag_provenance src/util/provenance.cpp ${PIEZOFLAG_GIT_CPP}
+  ${PIEZOFLAG_BUILD_INFO_CPP})
+add_dependencies(piezoflag_provenance piezoflag_git_describe)
+target_include_directories(piezoflag_provenance PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
+target_link_libraries(piezoflag_provenance PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt OpenMP::OpenMP_CXX)
+
 # --- src: one library per layer (docs/architecture.md); each links only the layers
 # below it, so a wrong include shows up as a link error.
 add_library(piezoflag_analysis
@@ -83,21 +131,27 @@ add_library(piezoflag_analysis
   src/analysis/response_mode.cpp
   src/analysis/dmd.cpp
   src/analysis/inductor_design.cpp)
-target_include_directories(piezoflag_analysis PUBLIC src)
+target_include_directories(piezoflag_analysis PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_analysis PUBLIC piezoflag_types Eigen3::Eigen fmt::fmt
   PkgConfig::FFTW3)
 
 add_library(piezoflag_model
   src/model/analytic.cpp
   src/model/harmonic_state.cpp)
-target_include_directories(piezoflag_model PUBLIC src)
+target_include_directories(piezoflag_model PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_model PUBLIC piezoflag_structure)
 
 add_library(piezoflag_coupling
   src/coupling/feedback_forcing.cpp
   src/coupling/coupled_system.cpp
   src/coupling/checkpoint.cpp)
-target_include_directories(piezoflag_coupling PUBLIC src)
+target_include_directories(piezoflag_coupling PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_coupling PUBLIC piezoflag_structure)
 
 add_library(piezoflag_config
@@ -108,7 +162,9 @@ add_library(piezoflag_config
   src/config/case_checks.cpp
   src/config/geometry_checks.cpp
   src/config/key_reference.cpp)
-target_include_directories(piezoflag_config PUBLIC src)
+target_include_directories(piezoflag_config PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_config PUBLIC piezoflag_types tomlplusplus::tomlplusplus fmt::fmt)
 
 add_library(piezoflag_io
@@ -121,9 +177,11 @@ add_library(piezoflag_io
   src/output/line_probe_csv.cpp
   src/output/run_reader.cpp
   src/output/run_analysis.cpp)
-target_include_directories(piezoflag_io PUBLIC src)
+target_include_directories(piezoflag_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_io PUBLIC piezoflag_analysis piezoflag_coupling
-  nlohmann_json::nlohmann_json hdf5::hdf5_cpp hdf5::hdf5)
+  piezoflag_provenance nlohmann_json::nlohmann_json hdf5::hdf5_cpp hdf5::hdf5)
 
 # The run path and the commands beside it (sweep, design, analyze): what `run` needs.
 add_library(piezoflag_core
@@ -136,7 +194,9 @@ add_library(piezoflag_core
   src/design_command.cpp
   src/sweep/sweep_file.cpp
   src/sweep/sweep_runner.cpp)
-target_include_directories(piezoflag_core PUBLIC src)
+target_include_directories(piezoflag_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_core PUBLIC piezoflag_config piezoflag_io piezoflag_model
   piezoflag_coupling piezoflag_fluid MPI::MPI_CXX)
 
@@ -188,5 +248,62 @@ add_executable(piezoflag src/main.cpp)
 target_link_libraries(piezoflag PRIVATE piezoflag_core piezoflag_validation piezoflag_bench
   CLI11::CLI11)
 
-enable_testing()
-add_subdirectory(tests)
+# The configure-time half of the provenance (the git half is piezoflag_git_describe).
+string(TOUPPER "${CMAKE_BUILD_TYPE}" PIEZOFLAG_BUILD_TYPE_UPPER)
+get_directory_property(PIEZOFLAG_COMPILE_OPTIONS COMPILE_OPTIONS)
+list(JOIN PIEZOFLAG_COMPILE_OPTIONS " " PIEZOFLAG_COMPILE_OPTIONS_TEXT)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${PIEZOFLAG_BUILD_TYPE_UPPER}} ${PIEZOFLAG_COMPILE_OPTIONS_TEXT}"
+  PIEZOFLAG_CXX_FLAGS_TEXT)
+string(REGEX REPLACE "[ ]+" " " PIEZOFLAG_CXX_FLAGS_TEXT "${PIEZOFLAG_CXX_FLAGS_TEXT}")
+set(PIEZOFLAG_COMPILER_TEXT "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
+file(CONFIGURE OUTPUT ${PIEZOFLAG_BUILD_INFO_CPP} @ONLY CONTENT [==[
+// Generated by CMake (CMakeLists.txt). Do not edit.
+#include "util/build_info.hpp"
+
+namespace piezoflag::build_info {
+const char* const version = R"bi(@PROJECT_VERSION@)bi";
+const char* const build_type = R"bi(@CMAKE_BUILD_TYPE@)bi";
+const char* const cxx_flags = R"bi(@PIEZOFLAG_CXX_FLAGS_TEXT@)bi";
+const char* const compiler = R"bi(@PIEZOFLAG_COMPILER_TEXT@)bi";
+} // namespace piezoflag::build_info
+]==])
+
+# --- install: the program, the libraries as piezoflag:: targets, their headers, the
+# package config (find_package(piezoflag)) and the scripts (README "Install").
+set(PIEZOFLAG_EXPORTED types structure fluid analysis model coupling config io core provenance)
+foreach(lib IN LISTS PIEZOFLAG_EXPORTED)
+  set_target_properties(piezoflag_${lib} PROPERTIES EXPORT_NAME ${lib})
+  add_library(piezoflag::${lib} ALIAS piezoflag_${lib})
+endforeach()
+list(TRANSFORM PIEZOFLAG_EXPORTED PREPEND piezoflag_ OUTPUT_VARIABLE PIEZOFLAG_EXPORTED_TARGETS)
+install(TARGETS piezoflag ${PIEZOFLAG_EXPORTED_TARGETS}
+  EXPORT piezoflagTargets
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/piezoflag DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY structure/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/piezoflag/structure
+  FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/piezoflag
+  FILES_MATCHING PATTERN "*.hpp"
+  PATTERN "validation" EXCLUDE PATTERN "bench" EXCLUDE)
+set(PIEZOFLAG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/piezoflag)
+set(PIEZOFLAG_INSTALL_SCRIPTSDIR ${CMAKE_INSTALL_DATADIR}/piezoflag)
+install(DIRECTORY scripts/ DESTINATION ${PIEZOFLAG_INSTALL_SCRIPTSDIR}
+  USE_SOURCE_PERMISSIONS PATTERN "__pycache__" EXCLUDE PATTERN "*.pyc" EXCLUDE)
+install(EXPORT piezoflagTargets NAMESPACE piezoflag:: DESTINATION ${PIEZOFLAG_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/piezoflagConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/piezoflagConfig.cmake
+  INSTALL_DESTINATION ${PIEZOFLAG_INSTALL_CMAKEDIR}
+  PATH_VARS PIEZOFLAG_INSTALL_SCRIPTSDIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/piezoflagConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/piezoflagConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/piezoflagConfigVersion.cmake
+  DESTINATION ${PIEZOFLAG_INSTALL_CMAKEDIR})
+
+if(BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

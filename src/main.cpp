@@ -15,6 +15,7 @@
 #include "design_command.hpp"
 #include "drivers/run_case.hpp"
 #include "sweep/sweep_runner.hpp"
+#include "util/provenance.hpp"
 #include "validation/cases.hpp"
 #include "validation/fluid_cases.hpp"
 
@@ -326,6 +327,7 @@ struct KeysCommand {
 
 int main(int argc, char** argv) {
   CLI::App app{"piezoflag: piezoelectric flag energy harvesters (structure, circuit, flow)"};
+  app.set_version_flag("--version", version_line(), "print the version and git describe");
   app.require_subcommand(1);
   RunCommand run;
   ValidateCommand validate;

@@ -42,3 +42,9 @@ add_test(NAME cli_plot_sweep
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_sweep.sh $<TARGET_FILE:piezoflag>
           ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/scripts/plot_sweep.py)
 set_tests_properties(cli_plot_sweep PROPERTIES LABELS unit SKIP_RETURN_CODE 77)
+
+# An outside CMake project against an install of this build (README "Install").
+add_test(NAME install_consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.sh ${PROJECT_BINARY_DIR}
+          ${CMAKE_CXX_COMPILER})
+set_tests_properties(install_consumer PROPERTIES LABELS unit TIMEOUT 300)

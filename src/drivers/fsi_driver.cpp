@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "config.hpp"
 #include "config/geometry_checks.hpp"
 #include "drivers/run_directory.hpp"
 #include "output/checkpoint_h5.hpp"
@@ -12,6 +13,7 @@
 #include "piezoflag/errors.hpp"
 #include "util/output_schedule.hpp"
 #include "util/progress.hpp"
+#include "util/provenance.hpp"
 #include "util/stopwatch.hpp"
 
 namespace piezoflag {
@@ -274,6 +276,7 @@ int run_fsi_case(const Params& p, const std::filesystem::path& dir, bool progres
 int resume_fsi_case(const Params& p, const std::filesystem::path& dir, const Checkpoint& ckpt,
                     bool progress, double stop_at) {
   check_fsi_geometry(p);
+  set_provenance_case(resolved_toml(p)); // begin_run_directory is not called on a resume
   FsiControl control;
   control.resume = &ckpt;
   try {

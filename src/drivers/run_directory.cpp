@@ -8,6 +8,7 @@
 #include "output/atomic_file.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
+#include "util/provenance.hpp"
 
 namespace piezoflag {
 
@@ -17,8 +18,10 @@ void begin_run_directory(const Params& p, const std::filesystem::path& dir) {
   if (ec)
     throw InputError(
         fmt::format("cannot create run directory '{}': {}", dir.string(), ec.message()));
-  output::write_json_atomically(dir / "summary.json",
-                                {{"status", "partial"}, {"reason", "run in progress"}});
+  set_provenance_case(resolved_toml(p)); // every file of this run carries its case
+  output::write_json_atomically(
+      dir / "summary.json",
+      {{"status", "partial"}, {"reason", "run in progress"}, {"provenance", provenance()}});
   // Atomic like every other whole file of the run directory: a restart reads config.toml
   // back, and a run killed while writing it must not leave half a case there. An
   // unwritable directory is the user's to fix: InputError (exit 2), as before.

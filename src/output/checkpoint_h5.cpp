@@ -5,6 +5,8 @@
 
 #include <stdexcept>
 
+#include "util/provenance.hpp"
+
 namespace piezoflag {
 
 namespace {
@@ -15,6 +17,18 @@ std::string dataset_name(const std::string& key) {
     if (c == '/') c = '.';
   return s;
 }
+/// The provenance (util/provenance.hpp) as root string attributes, as in fields.h5.
+void write_provenance_attributes(H5::H5File& f) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  type.setCset(H5T_CSET_UTF8);
+  auto put = [&](const std::string& name, const std::string& value) {
+    f.createAttribute(name, type, H5::DataSpace(H5S_SCALAR)).write(type, value);
+  };
+  const nlohmann::json pv = provenance();
+  for (const auto& [key, value] : pv.items())
+    put("provenance_" + key, value.is_string() ? value.get<std::string>() : value.dump());
+  put("provenance", pv.dump());
+}
 } // namespace
 
 void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
@@ -24,6 +38,7 @@ void write_checkpoint(const std::filesystem::path& file, const Checkpoint& c) {
     const hsize_t one = 1;
     H5::Attribute a = f.createAttribute("t", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, &one));
     a.write(H5::PredType::NATIVE_DOUBLE, &c.t);
+    write_provenance_attributes(f);
     for (const auto& [key, values] : c.arrays) {
       const hsize_t n = values.size();
       H5::DataSet ds = f.createDataSet(dataset_name(key), H5::PredType::NATIVE_DOUBLE,

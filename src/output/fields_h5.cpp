@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "output/atomic_file.hpp"
+#include "util/provenance.hpp"
 
 namespace piezoflag::output {
 
@@ -62,6 +63,16 @@ void write_string_attribute(H5::H5Object& obj, const std::string& name, const st
 void write_double_attribute(H5::H5Object& obj, const std::string& name, double value) {
   const H5::DataType& type = H5::PredType::NATIVE_DOUBLE;
   open_or_create_attribute(obj, name, type).write(type, &value);
+}
+
+/// The provenance (util/provenance.hpp) as root attributes: one string attribute per
+/// field, "provenance_<key>", and the whole object as JSON in "provenance".
+void write_provenance_attributes(H5::H5Object& obj) {
+  const nlohmann::json pv = provenance();
+  for (const auto& [key, value] : pv.items())
+    write_string_attribute(obj, "provenance_" + key,
+                           value.is_string() ? value.get<std::string>() : value.dump());
+  write_string_attribute(obj, "provenance", pv.dump());
 }
 
 void describe(H5::DataSet& ds, const char* units, const char* description) {
@@ -246,6 +257,7 @@ FieldsH5::FieldsH5(const std::filesystem::path& path, std::span<const double> s_
     : path_(path), n_nodes_(checked_node_count(path, s_nodes, s_mid)), file_(create_file(path)) {
   remove_stale_xmf(path_);
   write_status_partial();
+  write_provenance_attributes(file_);
   const std::size_t n_seg = n_nodes_ - 1;
   create_static(file_, "s", s_nodes, "1", "arc length at the nodes, by L");
   create_static(file_, "s_mid", s_mid, "1", "arc length at the segment midpoints, by L");
@@ -264,6 +276,7 @@ FieldsH5::FieldsH5(const std::filesystem::path& path, NoBeam)
     : path_(path), file_(create_file(path)) {
   remove_stale_xmf(path_);
   write_status_partial();
+  write_provenance_attributes(file_);
   flush("creating the file");
 }
 

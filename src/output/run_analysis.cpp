@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
+#include <iterator>
 #include <numbers>
 #include <stdexcept>
 
@@ -15,6 +16,7 @@
 #include "output/run_reader.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
+#include "util/provenance.hpp"
 
 namespace piezoflag::analysis {
 
@@ -482,6 +484,12 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
   if (!fa.local_csv.empty()) j["local_energy_csv"] = "analysis_local.csv";
   if (!fa.dmd_csv.empty()) j["dmd_csv"] = "analysis_dmd.csv";
   j["notes"] = notes;
+  {
+    // This analysis's build, with the analysed run's case (its config.toml).
+    std::ifstream in(dir / "config.toml");
+    const std::string case_text{std::istreambuf_iterator<char>(in), {}};
+    j["provenance"] = provenance(case_text);
+  }
   if (fs::exists(dir / "summary.json")) {
     std::ifstream in(dir / "summary.json");
     const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);

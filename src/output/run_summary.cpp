@@ -1,4 +1,5 @@
 #include "output/run_summary.hpp"
+#include "util/provenance.hpp"
 
 #include <numbers>
 
@@ -50,6 +51,7 @@ nlohmann::json flag_summary(const Params& p, const std::vector<Sample>& samples,
     j["response_mode"] = st.mode;
   }
   j["max_constraint_err"] = cmax;
+  j["provenance"] = provenance();
   const SolverStats& s = stats;
   j["solver"] = {
       {"method", to_string(p.solver.method)},   {"steps", s.steps},
@@ -95,6 +97,7 @@ nlohmann::json flow_summary(const Params& p, const FluidModel& f, const std::str
                    {"rest", tm.rest * per}}},
                  {"wall_seconds", wall_seconds}};
   j["wall_time"] = wall_seconds;
+  j["provenance"] = provenance();
   return j;
 }
 
@@ -161,6 +164,7 @@ nlohmann::json coupled_summary(const Params& p, const CoupledRecord& out,
                {"ms_per_step_forcing", 1e3 * out.cost.forcing_seconds / steps},
                {"wall_seconds", out.wall_seconds}};
   j["wall_time"] = out.wall_seconds;
+  j["provenance"] = provenance();
   return j;
 }
 

@@ -29,6 +29,7 @@
 #include "config.hpp"
 #include "output/atomic_file.hpp"
 #include "output/summary_json.hpp"
+#include "util/provenance.hpp"
 #include "piezoflag/errors.hpp"
 #include "util/stopwatch.hpp"
 
@@ -399,6 +400,8 @@ int run_sweep(const SweepSpec& spec, const std::vector<std::string>& hashes,
       fs::create_directories(spec.out);
       output::write_text_atomically(spec.out / "sweep.toml", spec.text);
       output::write_text_atomically(spec.out / "cases.csv", cases_csv(spec));
+      // The sweep's build; each case's own files carry the provenance of the run.
+      output::write_json_atomically(spec.out / "sweep_provenance.json", provenance(spec.text));
       fmt::print(stderr, "sweep: {} cases in {} ({} rank{} x {} job{})\n", spec.cases.size(),
                  spec.out.string(), mpi.size(), mpi.size() > 1 ? "s" : "", pool.jobs,
                  pool.jobs > 1 ? "s" : "");
