@@ -50,3 +50,10 @@ add_test(NAME python_package
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/run_tests.py)
 set_tests_properties(python_package PROPERTIES LABELS unit SKIP_RETURN_CODE 77
   ENVIRONMENT "PIEZOFLAG_EXE=$<TARGET_FILE:piezoflag>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;OMP_NUM_THREADS=1")
+
+# An outside CMake project against an install of this build (README "Install").
+add_test(NAME install_consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.sh ${PROJECT_BINARY_DIR}
+          ${CMAKE_CXX_COMPILER})
+# It builds and runs a program: validation, not unit.
+set_tests_properties(install_consumer PROPERTIES LABELS validation TIMEOUT 300)
