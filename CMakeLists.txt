@@ -120,6 +120,7 @@ add_library(piezoflag_io
   src/output/fields_h5.cpp
   src/output/line_probe_csv.cpp
   src/output/run_reader.cpp
+  src/output/run_lock.cpp
   src/output/run_analysis.cpp)
 target_include_directories(piezoflag_io PUBLIC src)
 target_link_libraries(piezoflag_io PUBLIC piezoflag_analysis piezoflag_coupling

@@ -1,6 +1,7 @@
 #include "analyze_command.hpp"
 
 #include "config.hpp"
+#include "output/run_lock.hpp"
 
 namespace piezoflag {
 
@@ -8,6 +9,11 @@ nlohmann::json analyze_run(const std::filesystem::path& dir, const analysis::Ana
   // Checked before the case is parsed, so that a directory that is no run directory at
   // all says so rather than "cannot open case file".
   analysis::check_run_directory(dir);
+  // Not while a run (or another analysis) writes the directory: its files would change
+  // under the analysis, and analysis.json would describe data that is not there yet.
+  const output::RunDirectoryLock lock(dir, "analyze");
+  // A summary that still says "run in progress" with no one writing: the run was killed.
+  output::resolve_interrupted(dir, true);
   const Params p = load_case((dir / "config.toml").string());
   return analysis::analyze_run_output(dir, p, opt);
 }

@@ -90,7 +90,7 @@ struct RunCommand {
   CLI::App* cmd = nullptr;
   std::string case_file, out_dir, restart_dir;
   std::vector<std::string> overrides;
-  bool quiet = false;
+  bool quiet = false, overwrite = false;
   double stop_at = -1;
 
   void add(CLI::App& app) {
@@ -107,6 +107,9 @@ struct RunCommand {
     cmd->add_option("--out", out_dir, "run directory (default: [run] out)");
     cmd->add_option("--set", overrides, "override a key: section.key=value (repeatable)");
     cmd->add_flag("-q,--quiet", quiet, "no progress lines on stderr");
+    cmd->add_flag("--overwrite", overwrite,
+                  "replace the run already in the run directory (complete or partial); "
+                  "without it such a directory is refused (exit 2)");
   }
 
   int execute() const {
@@ -114,7 +117,7 @@ struct RunCommand {
     if (case_file.empty()) throw InputError("run: give a case file, or --restart DIR");
     Params p = load_case(case_file, overrides);
     if (!out_dir.empty()) p.run.out = out_dir;
-    const int rc = run_case(p, p.run.out, !quiet, stop_at);
+    const int rc = run_case(p, p.run.out, !quiet, stop_at, overwrite);
     if (p.has_flag) analyze_after_run(p.run.out, quiet);
     print_summary(p.run.out);
     return rc;

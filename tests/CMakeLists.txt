@@ -33,6 +33,11 @@ add_test(NAME cli_bad_input
           ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(cli_bad_input PROPERTIES LABELS unit)
 
+add_test(NAME cli_run_dirs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_dirs.sh $<TARGET_FILE:piezoflag>
+          ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(cli_run_dirs PROPERTIES LABELS unit)
+
 add_test(NAME cli_sweep
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:piezoflag>
           ${PROJECT_SOURCE_DIR}/examples)

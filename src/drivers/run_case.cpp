@@ -2,13 +2,17 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
+#include <exception>
+#include <stdexcept>
 
 #include "config.hpp"
 #include "drivers/flow_driver.hpp"
 #include "drivers/fsi_driver.hpp"
 #include "drivers/structure_driver.hpp"
+#include "drivers/run_directory.hpp"
+#include "output/atomic_file.hpp"
 #include "output/checkpoint_h5.hpp"
+#include "output/run_lock.hpp"
 #include "piezoflag/errors.hpp"
 
 namespace piezoflag {
@@ -27,22 +31,71 @@ const char* to_string(RunKind k) {
   return "?";
 }
 
-int run_case(const Params& p, const std::filesystem::path& dir, bool progress, double stop_at) {
+namespace {
+
+/// Runs `body` (which writes the run directory `dir`) and, when it throws, marks a
+/// summary.json that still says "run in progress" as interrupted, so that no exit path
+/// (bad input found late, a solver error, an internal error: exits 2, 3, 1) leaves a
+/// run that reads as running forever.
+template <class F> int marking_interruptions(const std::filesystem::path& dir, F&& body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    output::mark_interrupted(dir, e.what());
+    throw;
+  } catch (...) {
+    output::mark_interrupted(dir, "unknown error");
+    throw;
+  }
+}
+
+} // namespace
+
+int run_case(const Params& p, const std::filesystem::path& dir, bool progress, double stop_at,
+             bool overwrite) {
   const RunKind kind = run_kind(p);
   if (stop_at >= 0 && kind != RunKind::Coupled)
     throw InputError("--stop-at applies to flow-structure runs (they write checkpoints)");
-  switch (kind) {
-  case RunKind::Structure: return run_structure_case(p, dir, progress);
-  case RunKind::Flow: return run_flow_case(p, dir, progress);
-  case RunKind::Coupled: return run_fsi_case(p, dir, progress, stop_at);
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool existed = fs::exists(dir, ec);
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw InputError(
+        fmt::format("cannot create run directory '{}': {}", dir.string(), ec.message()));
+  try {
+    // Held for the whole run: a second run, a restart, an analysis or a sweep case on
+    // this directory is refused with the holder's pid while it writes.
+    const output::RunDirectoryLock lock(dir, "run");
+    if (!overwrite && output::holds_run(dir))
+      throw InputError(fmt::format(
+          "run directory '{}' already holds a run (config.toml / summary.json); give "
+          "--out NEW_DIR to write elsewhere, or --overwrite to replace it",
+          dir.string()));
+    // Nothing of an earlier run (analysis*.json/csv, line probes, a checkpoint) may
+    // survive beside this one.
+    output::clear_run_owned_files(dir);
+    return marking_interruptions(dir, [&] {
+      switch (kind) {
+      case RunKind::Structure: return run_structure_case(p, dir, progress);
+      case RunKind::Flow: return run_flow_case(p, dir, progress);
+      case RunKind::Coupled: return run_fsi_case(p, dir, progress, stop_at);
+      }
+      return 1;
+    });
+  } catch (const InputError&) {
+    // Bad input writes nothing: a directory this call created for it goes again (it
+    // holds at most the lock file and the start of a run that never ran).
+    if (!existed) fs::remove_all(dir, ec);
+    throw;
   }
-  return 1;
 }
 
 int restart_case(const std::filesystem::path& dir, bool progress, double t_end_override,
                  double stop_at) {
   if (!std::filesystem::is_directory(dir))
     throw InputError(fmt::format("--restart {}: no such run directory", dir.string()));
+  const output::RunDirectoryLock lock(dir, "--restart");
   Params p = load_case((dir / "config.toml").string());
   if (run_kind(p) != RunKind::Coupled)
     throw InputError(fmt::format("--restart {}: only flow–structure runs (a navier_stokes "
@@ -60,9 +113,26 @@ int restart_case(const std::filesystem::path& dir, bool progress, double t_end_o
                                    "checkpoint's t = {:.6g}",
                                    t_end_override, ckpt.t));
     p.run.t_end = t_end_override;
-    std::ofstream(dir / "config.toml") << resolved_toml(p);
   }
-  return resume_fsi_case(p, dir, ckpt, progress, stop_at);
+  // Analyses of the run before it continued describe data that is about to change.
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("analysis", 0) == 0 && output::is_run_owned_file(name))
+      std::filesystem::remove(e.path());
+  }
+  return marking_interruptions(dir, [&] {
+    mark_run_in_progress(dir);
+    // config.toml always describes the data beside it: rewritten (atomically) only when
+    // this process owns the directory and t_end changes.
+    if (t_end_override > 0) {
+      try {
+        output::write_text_atomically(dir / "config.toml", resolved_toml(p));
+      } catch (const std::runtime_error& e) {
+        throw InputError(e.what());
+      }
+    }
+    return resume_fsi_case(p, dir, ckpt, progress, stop_at);
+  });
 }
 
 } // namespace piezoflag

@@ -18,11 +18,22 @@ const char* to_string(RunKind k);
 /// `stop_at` >= 0 (coupled runs with checkpoints only) stops at the first checkpoint at or
 /// after that time, as an interruption would. Bad input throws InputError before anything
 /// is written.
+///
+/// The run owns `dir` for its life (output::RunDirectoryLock on DIR/.lock): another
+/// process writing there makes it throw InputError naming that process's pid. It then
+/// clears every file an earlier run left there (output::clear_run_owned_files). When
+/// `overwrite` is false a directory that already holds a run (config.toml or
+/// summary.json, complete or partial) is refused with InputError; `piezoflag run` passes
+/// its --overwrite flag, library callers that manage their own directories (tests, design
+/// --verify) keep the default. When the run throws, a summary.json still saying "run in
+/// progress" is marked interrupted.
 int run_case(const Params& p, const std::filesystem::path& dir, bool progress = true,
-             double stop_at = -1);
+             double stop_at = -1, bool overwrite = true);
 
 /// Continues the coupled run in `dir` from its checkpoint.h5 (its config.toml is the case;
 /// t_end may be raised with `t_end_override` > 0, and config.toml is then rewritten).
+/// Holds the directory's lock like run_case (a restart of a run still writing is refused)
+/// and removes the analyses of the run as it stood.
 int restart_case(const std::filesystem::path& dir, bool progress = true,
                  double t_end_override = -1, double stop_at = -1);
 

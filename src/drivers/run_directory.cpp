@@ -4,8 +4,11 @@
 
 #include <stdexcept>
 
+#include <unistd.h>
+
 #include "config.hpp"
 #include "output/atomic_file.hpp"
+#include "output/run_lock.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
 
@@ -18,7 +21,7 @@ void begin_run_directory(const Params& p, const std::filesystem::path& dir) {
     throw InputError(
         fmt::format("cannot create run directory '{}': {}", dir.string(), ec.message()));
   output::write_json_atomically(dir / "summary.json",
-                                {{"status", "partial"}, {"reason", "run in progress"}});
+                                {{"status", "partial"}, {"reason", output::in_progress_reason(::getpid())}});
   // Atomic like every other whole file of the run directory: a restart reads config.toml
   // back, and a run killed while writing it must not leave half a case there. An
   // unwritable directory is the user's to fix: InputError (exit 2), as before.
@@ -27,6 +30,16 @@ void begin_run_directory(const Params& p, const std::filesystem::path& dir) {
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
+}
+
+} // namespace piezoflag
+
+namespace piezoflag {
+
+void mark_run_in_progress(const std::filesystem::path& dir) {
+  output::write_json_atomically(
+      dir / "summary.json",
+      {{"status", "partial"}, {"reason", output::in_progress_reason(::getpid())}});
 }
 
 } // namespace piezoflag

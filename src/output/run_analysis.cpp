@@ -460,6 +460,7 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
                           {"irregular_spread", th.irregular_spread},
                           {"irregular_peak_fraction", th.irregular_peak_fraction}};
   std::vector<std::string> notes;
+  if (!ts.torn_row().empty()) notes.push_back(ts.torn_row());
   if (!w.detected && !opt.from) notes.push_back("transient end not detected: " + w.how);
 
   FieldAnalysis fa;

@@ -4,6 +4,8 @@
 #include <charconv>
 #include <fmt/format.h>
 #include <fstream>
+#include <iterator>
+#include <utility>
 #include <stdexcept>
 
 namespace piezoflag::output {
@@ -59,25 +61,54 @@ std::vector<double> read_vector(H5::H5File& f, const std::string& name) {
 } // namespace
 
 TimeSeriesTable TimeSeriesTable::read(const std::filesystem::path& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(fmt::format("cannot open {}", path.string()));
+  const std::string text(std::istreambuf_iterator<char>(in), {});
   TimeSeriesTable t;
   t.path_ = path;
-  std::string line;
-  if (!std::getline(in, line))
+  // The lines, each with whether a line end closed it.
+  std::vector<std::pair<std::string, bool>> lines;
+  for (std::size_t start = 0; start < text.size();) {
+    const std::size_t nl = text.find('\n', start);
+    if (nl == std::string::npos) {
+      lines.emplace_back(text.substr(start), false);
+      break;
+    }
+    lines.emplace_back(text.substr(start, nl - start), true);
+    start = nl + 1;
+  }
+  if (lines.empty())
     throw std::runtime_error(fmt::format("{}: empty file, no header", path.string()));
-  t.names_ = split(line);
+  t.names_ = split(lines.front().first);
   t.columns_.assign(t.names_.size(), {});
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
+  // The last data line, when the writer was killed in it: no line end, or (a crash of
+  // the file system) fields that do not parse. Only that one row may be dropped.
+  std::size_t last = lines.size();
+  while (last > 1 && lines[last - 1].first.empty() && lines[last - 1].second)
+    --last;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const std::string& line = lines[i].first;
+    const int lineno = static_cast<int>(i) + 1;
     if (line.empty()) continue;
+    const bool final_row = i + 1 == last;
     const std::vector<std::string> f = split(line);
-    if (f.size() != t.names_.size())
-      throw std::runtime_error(fmt::format("{}:{}: {} fields, the header has {}", path.string(),
-                                           lineno, f.size(), t.names_.size()));
-    for (std::size_t c = 0; c < f.size(); ++c)
-      t.columns_[c].push_back(parse_number(f[c], path, lineno));
+    try {
+      if (final_row && !lines[i].second)
+        throw std::runtime_error(fmt::format("{}:{}: no line end", path.string(), lineno));
+      if (f.size() != t.names_.size())
+        throw std::runtime_error(fmt::format("{}:{}: {} fields, the header has {}",
+                                             path.string(), lineno, f.size(), t.names_.size()));
+      std::vector<double> row;
+      for (std::size_t c = 0; c < f.size(); ++c)
+        row.push_back(parse_number(f[c], path, lineno));
+      for (std::size_t c = 0; c < f.size(); ++c)
+        t.columns_[c].push_back(row[c]);
+    } catch (const std::runtime_error& e) {
+      if (!final_row) throw;
+      t.torn_row_ = fmt::format("{}: dropped the torn last row ({}; the run was stopped while "
+                                "writing it)",
+                                path.string(), e.what());
+    }
   }
   return t;
 }

@@ -11,7 +11,9 @@
 namespace piezoflag::output {
 
 /// timeseries.csv as columns. Throws std::runtime_error naming the file and the line on
-/// a missing file, a ragged row or a field that is not a number.
+/// a missing file, a ragged row or a field that is not a number, except in the last row:
+/// a run killed while writing it leaves it torn (no line end, too few fields, a field cut
+/// or NUL bytes), and that row alone is dropped and reported by torn_row().
 class TimeSeriesTable {
 public:
   static TimeSeriesTable read(const std::filesystem::path& path);
@@ -20,11 +22,14 @@ public:
   const std::vector<double>& column(const std::string& name) const;
   std::size_t rows() const { return columns_.empty() ? 0 : columns_.front().size(); }
   const std::vector<std::string>& names() const { return names_; }
+  /// "" or what was dropped: "FILE: dropped the torn last row (FILE:LINE: why; ...)".
+  const std::string& torn_row() const { return torn_row_; }
 
 private:
   std::filesystem::path path_;
   std::vector<std::string> names_;
   std::vector<std::vector<double>> columns_;
+  std::string torn_row_;
 };
 
 /// The beam snapshots of fields.h5 (rows = snapshots, columns = nodes s_0 .. s_N).

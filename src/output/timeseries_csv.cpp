@@ -73,6 +73,7 @@ TimeSeriesCsv::TimeSeriesCsv(const std::filesystem::path& path, std::vector<std:
   const double slack = 1e-12 * std::max(1.0, std::abs(t_keep));
   while (std::getline(in, line)) {
     if (line.empty()) continue;
+    if (in.eof()) break; // no line end: the row a killed run was writing, torn
     const double t = std::strtod(line.c_str(), nullptr);
     if (!(t <= t_keep + slack)) break;
     kept += line + "\n";

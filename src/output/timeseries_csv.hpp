@@ -28,7 +28,8 @@ public:
   /// do not expect); throws std::runtime_error naming the path if it cannot be opened.
   TimeSeriesCsv(const std::filesystem::path& path, std::vector<std::string> columns);
   /// Continues an existing file (checkpoint/restart): keeps the header and the rows whose
-  /// first value (t) is at or before t_keep, drops the rest, and appends after them.
+  /// first value (t) is at or before t_keep, drops the rest (and a torn last row without
+  /// its line end), and appends after them.
   /// Throws std::runtime_error if the file is missing or its header is not `columns`.
   static TimeSeriesCsv resume(const std::filesystem::path& path, std::vector<std::string> columns,
                               double t_keep);

@@ -28,6 +28,7 @@
 
 #include "config.hpp"
 #include "output/atomic_file.hpp"
+#include "output/run_lock.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
 #include "util/stopwatch.hpp"
@@ -310,9 +311,20 @@ std::vector<CaseRecord> run_share(const Pool& pool, const std::vector<std::size_
       report(i, "skipped (complete)");
       return;
     }
-    fs::remove_all(dir);
+    // The case directory is the sweep's to clear only when no run holds it (another
+    // sweep on the same --out, or a `run --out` there by hand): then the case fails,
+    // naming the holder, and its directory is left alone.
     fs::create_directories(dir);
-    write_case_mark(spec, i, hash, "running");
+    try {
+      const output::RunDirectoryLock lock(dir, "sweep");
+      for (const fs::directory_entry& e : fs::directory_iterator(dir))
+        if (e.path().filename() != output::kRunLockFile) fs::remove_all(e.path());
+      write_case_mark(spec, i, hash, "running");
+    } catch (const std::exception& e) {
+      records.push_back({i, "failed", false, json::object()});
+      report(i, fmt::format("failed ({})", e.what()));
+      return;
+    }
     std::string error;
     const pid_t pid = spawn_case(pool, i, error);
     if (pid < 0) {
@@ -338,6 +350,7 @@ std::vector<CaseRecord> run_share(const Pool& pool, const std::vector<std::size_
       reaped = true;
       const fs::path dir = case_dir(spec, r.index);
       std::string why;
+      output::resolve_interrupted(dir); // a killed child's summary reads as interrupted
       const std::string status = status_of_exit(wait_status, dir, why);
       const double seconds = r.start.seconds();
       records.push_back({r.index, status, false, read_run_results(dir)});
