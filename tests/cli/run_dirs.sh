@@ -6,7 +6,7 @@
 # analyze, and a killed run's summary reads as interrupted.
 set -u
 exe=$1
-examples=$2
+examples=$(cd "$2" && pwd)
 work=$(mktemp -d)
 bg=
 trap '[ -n "$bg" ] && kill -9 "$bg" 2>/dev/null; rm -rf "$work"' EXIT
@@ -80,6 +80,32 @@ bg=
 if grep -q '"reason": "interrupted' "$out/summary.json" && grep -q '"status": "partial"' "$out/summary.json"; then
   echo "ok   killed_reads_interrupted: $(grep '"reason"' "$out/summary.json" | head -c 160)"
 else fail "killed_reads_interrupted"; cat "$out/summary.json"; fi
+
+# A sweep case whose directory a process holds: that case fails naming the directory and
+# is left alone; the other case runs.
+cat >"$work/sweep.toml" <<EOS
+[sweep]
+base = "$examples/heave_cantilever_rc.toml"
+jobs = 1
+[sweep.set]
+"run.t_end" = 5.0
+"run.field_dt" = 0.0
+"flag.n_segments" = 16
+[sweep.vary]
+"circuit.omega0" = [0.0, 15.0]
+EOS
+mkdir -p "$work/sw/case_0000"
+echo keep >"$work/sw/case_0000/mine.txt"
+flock -x "$work/sw/case_0000/.lock" sleep 60 &
+holder=$!
+sleep 0.3
+OMP_NUM_THREADS=1 "$exe" sweep "$work/sweep.toml" --out "$work/sw" >/dev/null 2>"$work/stderr"
+rc=$?
+kill "$holder" 2>/dev/null
+if [ $rc -ne 0 ] && grep -qF "in use by" "$work/stderr" && grep -qF "case_0000" "$work/stderr" &&
+   [ -e "$work/sw/case_0000/mine.txt" ] && grep -q '"status": "complete"' "$work/sw/case_0001/summary.json"; then
+  echo "ok   sweep_case_held: $(grep -F "in use by" "$work/stderr" | head -c 160)"
+else fail "sweep_case_held: exit $rc"; fi
 
 if [ $fails -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
 echo "all run-directory checks passed"
