@@ -96,12 +96,12 @@ jobs = 1
 EOS
 mkdir -p "$work/sw/case_0000"
 echo keep >"$work/sw/case_0000/mine.txt"
-flock -x "$work/sw/case_0000/.lock" sleep 60 &
-holder=$!
-sleep 0.3
-OMP_NUM_THREADS=1 "$exe" sweep "$work/sweep.toml" --out "$work/sw" >/dev/null 2>"$work/stderr"
+# This shell holds the lock (no child process that could outlive the script).
+exec 9>"$work/sw/case_0000/.lock"
+flock -x 9
+OMP_NUM_THREADS=1 "$exe" sweep "$work/sweep.toml" --out "$work/sw" >/dev/null 2>"$work/stderr" 9>&-
 rc=$?
-kill "$holder" 2>/dev/null
+exec 9>&-
 if [ $rc -ne 0 ] && grep -qF "in use by" "$work/stderr" && grep -qF "case_0000" "$work/stderr" &&
    [ -e "$work/sw/case_0000/mine.txt" ] && grep -q '"status": "complete"' "$work/sw/case_0001/summary.json"; then
   echo "ok   sweep_case_held: $(grep -F "in use by" "$work/stderr" | head -c 160)"
