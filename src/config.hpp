@@ -1,6 +1,6 @@
 #pragma once
 /// \file config.hpp
-/// Case files (DESIGN.md §6): TOML in, validated Params out, and the resolved case
+/// Case files (README "Run directory"): TOML in, validated Params out, and the resolved case
 /// back out as TOML. Defaults live in params.hpp only; every key, its range and its
 /// meaning once, in the case schema (config/case_schema.cpp), which the parser, the
 /// resolved case and the key reference (docs/case-keys.md) all walk.

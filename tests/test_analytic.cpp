@@ -1,7 +1,7 @@
 // Tests of the exact linear solutions in src/model/analytic.*: each one checks the
 // solution against the governing equations themselves (finite differences in s or t),
-// against the closed forms of the paper that DESIGN.md §2 states are printed right
-// (A4, A10), and against energy balances.
+// against the closed forms of the paper whose print is right (A4, A10), and against energy
+// balances.
 #include <doctest/doctest.h>
 
 #include "test_helpers.hpp"
@@ -174,7 +174,7 @@ TEST_SUITE("analytic" * piezoflag::testing::unit) {
   }
 
   TEST_CASE("heave: mean resistor power equals the mean work rate of the clamp") {
-    // Energy balance of the harmonic state (DESIGN.md §2): <y_t(0) M_s(0)> = <P_r>, with
+    // Energy balance of the harmonic state (README "Energy"): <y_t(0) M_s(0)> = <P_r>, with
     // M_s = K_eff Y''' and <Im[a e^{iwt}] Im[b e^{iwt}]> = Re(a conj b)/2. A wrong sign
     // of Im H would make the clamp absorb energy and break this.
     for (const LinearBeam& p : {kPaperRC, kPaperRLC, kOddRC, kOddRLC}) {

@@ -1,4 +1,4 @@
-// Output writers: timeseries.csv, summary.json, fields.h5 (DESIGN.md §6).
+// Output writers: timeseries.csv, summary.json, fields.h5 (README "Run directory").
 #include <doctest/doctest.h>
 
 #include "test_helpers.hpp"

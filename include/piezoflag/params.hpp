@@ -1,7 +1,7 @@
 #pragma once
 /// \file params.hpp
-/// The validated parameter tree of one case (DESIGN.md §6). Everything is
-/// non-dimensional: lengths by L, speeds by U, density by rho (DESIGN.md §2).
+/// The validated parameter tree of one case (README "Run directory"). Everything is
+/// non-dimensional: lengths by L, speeds by U, density by rho (README "Model and discretization").
 /// Defaults live here, in one place; the case schema (src/config/case_schema.cpp) names
 /// every key, reads these structs from TOML, checks every range and writes them back; the
 /// key reference docs/case-keys.md is generated from it, its defaults from these.

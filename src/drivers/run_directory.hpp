@@ -1,6 +1,6 @@
 #pragma once
 /// \file run_directory.hpp
-/// The start of every run directory (DESIGN.md §6), shared by the structure and the
+/// The start of every run directory (README "Run directory"), shared by the structure and the
 /// fluid-scene drivers.
 
 #include <filesystem>

@@ -1,6 +1,6 @@
 #pragma once
 /// \file fields_h5.hpp
-/// fields.h5 (DESIGN.md §6): beam field snapshots in HDF5.
+/// fields.h5 (README "Run directory"): beam field snapshots in HDF5.
 ///
 /// Layout (all doubles; N = number of segments, n = snapshots written so far):
 ///

@@ -1,6 +1,6 @@
 #pragma once
 /// \file run_reader.hpp
-/// Reading a run directory back (DESIGN.md §6): timeseries.csv by column name, and the
+/// Reading a run directory back (README "Run directory"): timeseries.csv by column name, and the
 /// beam snapshots of fields.h5. For analysis after the run; the writers are beside this.
 
 #include <Eigen/Dense>

@@ -1,6 +1,6 @@
 #pragma once
 /// \file summary_json.hpp
-/// The JSON files of a run directory (summary.json, analysis.json; DESIGN.md §6) and of
+/// The JSON files of a run directory (summary.json, analysis.json; README "Run directory") and of
 /// a sweep (sweep_case.json), written so that a reader never sees half a file.
 
 #include <nlohmann/json.hpp>

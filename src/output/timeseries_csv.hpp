@@ -1,6 +1,6 @@
 #pragma once
 /// \file timeseries_csv.hpp
-/// timeseries.csv (DESIGN.md §6): one header row of column names, then one row per
+/// timeseries.csv (README "Run directory"): one header row of column names, then one row per
 /// sample. Rows are flushed to disk often enough that a run that dies keeps all but
 /// the last fraction of a second of output.
 
