@@ -1,5 +1,7 @@
 #include "analyze_command.hpp"
 
+#include <fstream>
+
 #include "config.hpp"
 #include "output/run_lock.hpp"
 
@@ -15,7 +17,16 @@ nlohmann::json analyze_run(const std::filesystem::path& dir, const analysis::Ana
   // A summary that still says "run in progress" with no one writing: the run was killed.
   output::resolve_interrupted(dir, true);
   const Params p = load_case((dir / "config.toml").string());
-  return analysis::analyze_run_output(dir, p, opt);
+  // A branch's record before its switch belongs to its source's case: the window is found
+  // after the switch.
+  analysis::AnalyzeOptions o = opt;
+  {
+    std::ifstream in(dir / "summary.json");
+    const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+    if (s.is_object() && s.contains("branched_at") && s["branched_at"].is_number())
+      o.after = s["branched_at"].get<double>();
+  }
+  return analysis::analyze_run_output(dir, p, o);
 }
 
 } // namespace piezoflag

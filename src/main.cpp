@@ -117,7 +117,8 @@ struct RunCommand {
     auto* restart_opt = cmd->add_option(
         "--restart", restart_dir,
         "continue the flow-structure run in DIR from its checkpoint.h5 (only --set "
-        "run.t_end=... may go with it)");
+        "run.t_end=... may go with it); with --out NEW: a branch, a new run that starts from "
+        "that checkpoint with --set circuit.beta / circuit.omega0 / run.t_end changed");
     case_opt->excludes(restart_opt);
     cmd->add_option("--stop-at", stop_at,
                     "stop at the first checkpoint at or after this time, as an interruption "
@@ -156,17 +157,27 @@ struct RunCommand {
   }
 
   int restart() const {
+    if (!out_dir.empty()) return branch();
     double t_end = -1;
     for (const std::string& o : overrides) {
       if (o.rfind("run.t_end=", 0) != 0)
         throw InputError(fmt::format("--set {} with --restart: only run.t_end may change "
-                                     "when a run continues",
+                                     "when a run continues (give --out NEW_DIR to branch "
+                                     "with another circuit.beta or circuit.omega0)",
                                      o));
       t_end = restart_t_end(o.substr(10));
     }
     const int rc = restart_case(restart_dir, !quiet, t_end, stop_at);
     analyze_after_run(restart_dir, quiet);
     print_summary(restart_dir);
+    return rc;
+  }
+
+  /// `run --restart SRC --out NEW [--set circuit.omega0=W ...]`: a parameter continuation.
+  int branch() const {
+    const int rc = branch_case(restart_dir, out_dir, overrides, !quiet, stop_at, overwrite);
+    analyze_after_run(out_dir, quiet);
+    print_summary(out_dir);
     return rc;
   }
 };

@@ -6,7 +6,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "config.hpp"
 #include "config/case_binding.hpp"
@@ -211,5 +214,90 @@ TEST_SUITE("reliability_checkpoint" * piezoflag::testing::unit) {
     CHECK_THROWS_AS(write_checkpoint(file, c), std::runtime_error);
     CHECK(read_text(file) == before);
     CHECK(read_checkpoint(file).t == 1.5);
+  }
+}
+
+namespace {
+/// The rows of timeseries.csv (header dropped) with t <= t_max, as text lines.
+std::vector<std::string> rows_up_to(const fs::path& file, double t_max) {
+  std::istringstream in(read_text(file));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> rows;
+  while (std::getline(in, line))
+    if (std::stod(line.substr(0, line.find(','))) <= t_max + 1e-12) rows.push_back(line);
+  return rows;
+}
+
+nlohmann::json summary_of(const fs::path& dir) {
+  return nlohmann::json::parse(read_text(dir / "summary.json"));
+}
+} // namespace
+
+TEST_SUITE("branch" * piezoflag::testing::unit) {
+  TEST_CASE("a branch without changes is the uninterrupted run; with a new beta it keeps the source's record up to the switch") {
+    const TempDir tmp("branch");
+    const fs::path src = tmp.path / "src";
+    stopped_run(src);
+    const double t_switch = read_bound_checkpoint(src / "checkpoint.h5").checkpoint.t;
+    const fs::path whole = tmp.path / "whole";
+    REQUIRE(run_fsi_case(parse_case(kTinyCase, "tiny.toml"), whole, false) == 0);
+
+    // Same case: the branch's state transfer must reproduce the uninterrupted run.
+    const fs::path same = tmp.path / "same";
+    CHECK(branch_case(src, same, {}, false) == 0);
+    CHECK(read_text(same / "timeseries.csv") == read_text(whole / "timeseries.csv"));
+    const nlohmann::json s0 = summary_of(same);
+    CHECK(s0["status"] == "complete");
+    CHECK(s0["branched_at"].get<double>() == t_switch);
+    CHECK(s0["branched_from"]["changed"].empty());
+
+    // beta 0.3 -> 3: the record up to the switch is the source's, the rest is not.
+    const fs::path b3 = tmp.path / "beta3";
+    CHECK(branch_case(src, b3, {"circuit.beta=3"}, false) == 0);
+    CHECK(rows_up_to(b3 / "timeseries.csv", t_switch) ==
+          rows_up_to(src / "timeseries.csv", t_switch));
+    CHECK(read_text(b3 / "timeseries.csv") != read_text(whole / "timeseries.csv"));
+    CHECK(load_case((b3 / "config.toml").string()).circuit.beta == 3.0);
+    const nlohmann::json s3 = summary_of(b3);
+    CHECK(s3["branched_from"]["changed"]["circuit.beta"].get<double>() == 3.0);
+    CHECK(s3["branched_from"]["run"].get<std::string>() ==
+          fs::absolute(src).lexically_normal().string());
+    // The source is only read: its checkpoint and record are those it wrote.
+    CHECK(read_bound_checkpoint(src / "checkpoint.h5").checkpoint.t == t_switch);
+  }
+
+  TEST_CASE("a branch refuses other keys, an inductor added, an end before the switch and a directory that holds a run") {
+    const TempDir tmp("branch_bad");
+    const fs::path src = tmp.path / "src";
+    stopped_run(src);
+    const fs::path dst = tmp.path / "dst";
+    check_contains(input_error_of([&] { branch_case(src, dst, {"flag.stiffness=0.3"}, false); }),
+                   {"flag.stiffness", "circuit.beta", "circuit.omega0", "run.t_end"});
+    check_contains(input_error_of([&] { branch_case(src, dst, {"circuit.omega0=1"}, false); }),
+                   {"circuit.omega0", "inductor"});
+    check_contains(input_error_of([&] { branch_case(src, dst, {"run.t_end=0.1"}, false); }),
+                   {"run.t_end", "checkpoint"});
+    check_contains(input_error_of([&] { branch_case(src, src, {}, false); }), {"own"});
+    CHECK(!fs::exists(dst)); // bad input wrote nothing
+    REQUIRE(branch_case(src, dst, {"circuit.beta=1"}, false) == 0);
+    check_contains(input_error_of([&] { branch_case(src, dst, {}, false); }),
+                   {"already holds a run", "--overwrite"});
+    CHECK(branch_case(src, dst, {}, false, -1, true) == 0);
+  }
+
+  TEST_CASE("a branch stopped and restarted stays a branch, and its analysis window starts after the switch") {
+    const TempDir tmp("branch_restart");
+    const fs::path src = tmp.path / "src";
+    stopped_run(src);
+    const double t_switch = read_bound_checkpoint(src / "checkpoint.h5").checkpoint.t;
+    const fs::path dst = tmp.path / "dst";
+    REQUIRE(branch_case(src, dst, {"circuit.beta=3"}, false, t_switch + 0.05) == 3);
+    CHECK(summary_of(dst)["branched_at"].get<double>() == t_switch);
+    REQUIRE(restart_case(dst, false) == 0);
+    const nlohmann::json s = summary_of(dst);
+    CHECK(s["status"] == "complete");
+    CHECK(s["branched_at"].get<double>() == t_switch);
+    CHECK(s["branched_from"]["changed"]["circuit.beta"].get<double>() == 3.0);
   }
 }

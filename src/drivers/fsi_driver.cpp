@@ -297,6 +297,10 @@ int write_fsi_run(const Params& p, const std::filesystem::path& dir, bool progre
     summary["warnings"].push_back(w);
   }
   if (resume) summary["restarted_at"] = t_keep;
+  if (!control.branch.is_null()) {
+    summary["branched_from"] = control.branch;
+    summary["branched_at"] = control.branch.at("t");
+  }
   if (out.status == "complete")
     fields->mark_complete();
   else
@@ -335,7 +339,7 @@ int run_fsi_case(const Params& p, const std::filesystem::path& dir, bool progres
 }
 
 int resume_fsi_case(const Params& p, const std::filesystem::path& dir, const Checkpoint& ckpt,
-                    bool progress, double stop_at) {
+                    bool progress, double stop_at, const nlohmann::json& branch) {
   check_fsi_geometry(p);
   set_provenance_case(resolved_toml(p)); // begin_run_directory is not called on a resume
   FsiControl control;
@@ -346,6 +350,7 @@ int resume_fsi_case(const Params& p, const std::filesystem::path& dir, const Che
     throw InputError(fmt::format("--restart {}: {}", dir.string(), e.what()));
   }
   control.stop_at = stop_at;
+  control.branch = branch;
   return write_fsi_run(p, dir, progress, control);
 }
 

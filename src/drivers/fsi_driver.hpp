@@ -45,6 +45,9 @@ struct FsiControl {
   double stop_at = -1;
   /// The fluid to run in; null = the case's (make_fluid_model). Tests pass a fake one.
   std::function<std::unique_ptr<FluidModel>(const FluidParams&)> make_fluid;
+  /// A branch's source and switch time (run_case.hpp branch_case), kept in summary.json as
+  /// "branched_from" with "branched_at"; null = the run is no branch.
+  nlohmann::json branch;
 };
 
 /// timeseries.csv columns of a coupled case (coupled_columns).
@@ -71,8 +74,10 @@ int run_fsi_case(const Params& p, const std::filesystem::path& dir, bool progres
 
 /// Continues the coupled run `p` (the case of `dir`'s config.toml; t_end may have been
 /// raised) from `ckpt`: timeseries.csv and fields.h5 are cut back to the checkpoint's time
-/// and continued. The result matches an uninterrupted run.
+/// and continued. The result matches an uninterrupted run. A branch (FsiControl::branch)
+/// keeps `branch` in summary.json.
 int resume_fsi_case(const Params& p, const std::filesystem::path& dir, const Checkpoint& ckpt,
-                    bool progress = true, double stop_at = -1);
+                    bool progress = true, double stop_at = -1,
+                    const nlohmann::json& branch = nullptr);
 
 } // namespace piezoflag

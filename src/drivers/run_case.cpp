@@ -97,6 +97,68 @@ void check_checkpoint_case(const std::filesystem::path& dir, const CaseBinding& 
       file, list, refused.size() == 1 ? "s" : "", may));
 }
 
+/// The "branched_from" record of the run in `dir` (null when it is no branch, or its
+/// summary.json cannot be read).
+nlohmann::json branch_of(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+  if (s.is_object() && s.contains("branched_from") && s["branched_from"].is_object())
+    return s["branched_from"];
+  return nullptr;
+}
+
+/// The source's case with a branch's overrides applied; InputError naming any key outside
+/// keys_a_branch_may_change (and run.t_end), an inductor added or removed, or a t_end not
+/// after the checkpoint at `t_switch`.
+Params branched_params(const Params& from, const std::vector<std::string>& overrides,
+                       const std::filesystem::path& src, double t_switch) {
+  const std::string source = (src / "config.toml").string();
+  Params p = parse_case(resolved_toml(from), source, overrides);
+  const auto& allowed = keys_a_branch_may_change();
+  for (const std::string& k : differing_case_keys(resolved_toml(from), source, resolved_toml(p),
+                                                  "the branch")) {
+    if (k == "run.t_end" ||
+        std::find(allowed.begin(), allowed.end(), k) != allowed.end())
+      continue;
+    std::string may = "run.t_end";
+    for (const std::string& a : allowed)
+      may += ", " + a;
+    throw InputError(fmt::format("--restart {} --out: a branch may change only {}; {} is a "
+                                 "different case: run it from t = 0",
+                                 src.string(), may, k));
+  }
+  if (p.circuit.has_inductor() != from.circuit.has_inductor())
+    throw InputError(fmt::format(
+        "--restart {} --out: circuit.omega0 = {:g} against the source's {:g}: a branch "
+        "carries the circuit's state over, so it cannot add or remove the inductor (omega0 "
+        "> 0 on both sides, or 0 on both)",
+        src.string(), p.circuit.omega0, from.circuit.omega0));
+  if (!(p.run.t_end > t_switch))
+    throw InputError(fmt::format("--restart {} --out: allowed run.t_end > the checkpoint's "
+                                 "t = {:.6g}; got {:g}",
+                                 src.string(), t_switch, p.run.t_end));
+  return p;
+}
+
+/// The value of the changed circuit key `k` in `p`, for summary.json.
+double key_value(const Params& p, const std::string& k) {
+  if (k == "circuit.beta") return p.circuit.beta;
+  return p.circuit.omega0;
+}
+
+/// The source's record (rows and snapshots) into the branch, which cuts it back to the
+/// switch as a restart would.
+void copy_record(const std::filesystem::path& src, const std::filesystem::path& dst) {
+  namespace fs = std::filesystem;
+  for (const char* name : {"timeseries.csv", "fields.h5"}) {
+    std::error_code ec;
+    fs::copy_file(src / name, dst / name, fs::copy_options::overwrite_existing, ec);
+    if (ec)
+      throw InputError(fmt::format("cannot copy '{}' to '{}': {}", (src / name).string(),
+                                   (dst / name).string(), ec.message()));
+  }
+}
+
 } // namespace
 
 int run_case(const Params& p, const std::filesystem::path& dir, bool progress, double stop_at,
@@ -171,6 +233,8 @@ int restart_case(const std::filesystem::path& dir, bool progress, double t_end_o
     if (name.rfind("analysis", 0) == 0 && output::is_run_owned_file(name))
       std::filesystem::remove(e.path());
   }
+  // A branch stays one when it continues: its record still begins in another case.
+  const nlohmann::json branch = branch_of(dir);
   return marking_interruptions(dir, [&] {
     mark_run_in_progress(dir);
     // config.toml always describes the data beside it: rewritten (atomically) only when
@@ -182,8 +246,73 @@ int restart_case(const std::filesystem::path& dir, bool progress, double t_end_o
         throw InputError(e.what());
       }
     }
-    return resume_fsi_case(p, dir, ckpt, progress, stop_at);
+    return resume_fsi_case(p, dir, ckpt, progress, stop_at, branch);
   });
+}
+
+const std::vector<std::string>& keys_a_branch_may_change() {
+  static const std::vector<std::string> keys = {"circuit.beta", "circuit.omega0"};
+  return keys;
+}
+
+int branch_case(const std::filesystem::path& src, const std::filesystem::path& dst,
+                const std::vector<std::string>& overrides, bool progress, double stop_at,
+                bool overwrite) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(src))
+    throw InputError(fmt::format("--restart {}: no such run directory", src.string()));
+  std::error_code ec;
+  if (fs::equivalent(src, dst, ec))
+    throw InputError(fmt::format("--restart {} --out {}: a branch needs a directory of its "
+                                 "own; leave --out away to continue the run itself",
+                                 src.string(), dst.string()));
+  const output::RunDirectoryLock src_lock(src, "--restart --out");
+  const Params from = load_case((src / "config.toml").string());
+  if (run_kind(from) != RunKind::Coupled)
+    throw InputError(fmt::format("--restart {}: only flow–structure runs (a navier_stokes "
+                                 "fluid with a flag or a body) write checkpoints",
+                                 src.string()));
+  Checkpoint ckpt;
+  try {
+    BoundCheckpoint bound = read_bound_checkpoint(src / "checkpoint.h5");
+    check_checkpoint_case(src, bound.binding, from);
+    ckpt = std::move(bound.checkpoint);
+  } catch (const std::runtime_error& e) {
+    throw InputError(fmt::format("--restart {}: {}", src.string(), e.what()));
+  }
+  Params p = branched_params(from, overrides, src, ckpt.t);
+  p.run.out = dst.string();
+  check_run_budget(p);
+
+  const bool existed = fs::exists(dst, ec);
+  fs::create_directories(dst, ec);
+  if (ec)
+    throw InputError(
+        fmt::format("cannot create run directory '{}': {}", dst.string(), ec.message()));
+  try {
+    const output::RunDirectoryLock lock(dst, "--restart --out");
+    if (!overwrite && output::holds_run(dst))
+      throw InputError(fmt::format(
+          "run directory '{}' already holds a run (config.toml / summary.json); give "
+          "another --out, or --overwrite to replace it",
+          dst.string()));
+    output::clear_run_owned_files(dst);
+    return marking_interruptions(dst, [&] {
+      mark_run_in_progress(dst);
+      copy_record(src, dst);
+      output::write_text_atomically(dst / "config.toml", resolved_toml(p));
+      nlohmann::json branch = {{"run", fs::absolute(src).lexically_normal().string()},
+                               {"t", ckpt.t},
+                               {"changed", nlohmann::json::object()}};
+      for (const std::string& k : differing_case_keys(resolved_toml(from), "source",
+                                                      resolved_toml(p), "branch"))
+        if (k != "run.out" && k != "run.t_end") branch["changed"][k] = key_value(p, k);
+      return resume_fsi_case(p, dst, ckpt, progress, stop_at, branch);
+    });
+  } catch (const InputError&) {
+    if (!existed) fs::remove_all(dst, ec);
+    throw;
+  }
 }
 
 } // namespace piezoflag

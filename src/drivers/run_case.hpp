@@ -3,6 +3,8 @@
 /// The one place that decides what kind of run a case is, and runs it.
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "piezoflag/params.hpp"
 
@@ -36,5 +38,22 @@ int run_case(const Params& p, const std::filesystem::path& dir, bool progress = 
 /// and removes the analyses of the run as it stood.
 int restart_case(const std::filesystem::path& dir, bool progress = true,
                  double t_end_override = -1, double stop_at = -1);
+
+/// The circuit keys a branch (branch_case) may change against its source's case: the
+/// circuit's state (voltage, and with an inductor its current) carries over unchanged, so
+/// a branch must not add or remove the inductor (omega0 zero on one side only).
+const std::vector<std::string>& keys_a_branch_may_change();
+
+/// A parameter continuation: a new run in `dst` that starts from the coupled run in `src`
+/// at its checkpoint, with `overrides` (`section.key=value`, among
+/// keys_a_branch_may_change and run.t_end) applied to src's case. dst gets src's rows and
+/// snapshots up to the checkpoint, so that its record is one history; summary.json names
+/// the source and the time of the switch ("branched_from", "branched_at"), and the
+/// analysis window starts at the switch. Locks both directories; src is only read. Bad
+/// input (a refused key, an inductor added or removed, t_end not after the checkpoint, a
+/// dst that holds a run without `overwrite`) throws InputError before dst is written.
+int branch_case(const std::filesystem::path& src, const std::filesystem::path& dst,
+                const std::vector<std::string>& overrides, bool progress = true,
+                double stop_at = -1, bool overwrite = false);
 
 } // namespace piezoflag

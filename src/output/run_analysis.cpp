@@ -114,11 +114,12 @@ void check_history(std::span<const double> t, std::span<const double> y) {
       throw std::invalid_argument("steady_window: times must be strictly increasing");
 }
 
+/// The last quarter of the record from t_start (or from `from` on).
 SteadyWindow static_window(std::span<const double> t, std::optional<double> from,
-                           const std::string& why) {
+                           const std::string& why, double t_start) {
   SteadyWindow w;
   w.t_end = t.back();
-  w.t_begin = from ? std::max(*from, t.front()) : t.back() - 0.25 * (t.back() - t.front());
+  w.t_begin = from ? std::max(*from, t.front()) : t.back() - 0.25 * (t.back() - t_start);
   w.detected = !from.has_value();
   w.how = why;
   return w;
@@ -127,24 +128,30 @@ SteadyWindow static_window(std::span<const double> t, std::optional<double> from
 } // namespace
 
 SteadyWindow steady_window(std::span<const double> t, std::span<const double> y,
-                           std::optional<double> from) {
+                           std::optional<double> from, std::optional<double> after) {
   check_history(t, y);
   if (from && !(*from < t.back()))
     throw std::invalid_argument(
         fmt::format("steady_window: --from {} is not before the last sample {}", *from, t.back()));
-  const double t_half = 0.5 * (t.front() + t.back());
+  if (after && !(*after < t.back()))
+    throw std::invalid_argument(fmt::format(
+        "steady_window: the record ends at {}, not after the switch at {}", t.back(), *after));
+  const double t_start = after ? std::max(*after, t.front()) : t.front();
+  const double t_half = 0.5 * (t_start + t.back());
   const double level = trapezoid_mean(t, y, from ? *from : t_half, t.back());
   double lo, hi;
   extrema(t, y, from ? *from : t_half, t.back(), lo, hi);
   const double scale = std::max({std::abs(lo), std::abs(hi), 1e-300});
   if (hi - lo <= 1e-9 * scale)
-    return static_window(t, from, "static: no oscillation in the record; last quarter");
+    return static_window(t, from, "static: no oscillation in the record; last quarter", t_start);
   std::vector<double> cr = upward_crossings(t, y, level, kDefaultHysteresis * (hi - lo));
   if (from) std::erase_if(cr, [&](double c) { return c < *from; });
+  std::erase_if(cr, [&](double c) { return c < t_start; });
   if (cr.size() < 3)
     return static_window(t, from,
                          fmt::format("static: {} mean crossing(s), no two whole periods; {}",
-                                     cr.size(), from ? "from --from" : "last quarter"));
+                                     cr.size(), from ? "from --from" : "last quarter"),
+                         t_start);
 
   SteadyWindow w;
   if (from) {
@@ -187,7 +194,8 @@ SteadyWindow steady_window(std::span<const double> t, std::span<const double> y,
   // Not settled: whole periods in the last half, flagged as such.
   std::erase_if(cr, [&](double c) { return c < t_half; });
   if (cr.size() < 2)
-    return static_window(t, from, "no settled cycles and under one period in the last half");
+    return static_window(t, from, "no settled cycles and under one period in the last half",
+                         t_start);
   w.t_begin = cr.front();
   w.t_end = cr.back();
   w.periods = int(cr.size()) - 1;
@@ -449,7 +457,7 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
     throw InputError(fmt::format("analyze: --from {} must lie in the record [{}, {})", *opt.from,
                                  t.front(), t.back()));
 
-  const SteadyWindow w = steady_window(t, y, opt.from);
+  const SteadyWindow w = steady_window(t, y, opt.from, opt.after);
   const double a = w.t_begin, b = w.t_end;
   double lo, hi;
   extrema(t, y, a, b, lo, hi);

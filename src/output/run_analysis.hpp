@@ -47,12 +47,16 @@ inline constexpr double kSettledTolerance = 0.05;
 /// 3 crossings, or p2p below 1e-9 of its scale) gets the last quarter of the record.
 /// At least 2 settled periods are needed; otherwise the last half (detected = false).
 /// t strictly increasing, t.size() == y.size() >= 4; throws std::invalid_argument.
+/// With `after` (a branch's switch), only the record after it counts: the window is
+/// detected, or taken from the last half, within t > after.
 SteadyWindow steady_window(std::span<const double> t, std::span<const double> y,
-                           std::optional<double> from = std::nullopt);
+                           std::optional<double> from = std::nullopt,
+                           std::optional<double> after = std::nullopt);
 
 /// Options of analyze_run.
 struct AnalyzeOptions {
-  std::optional<double> from; ///< start of the window (default: detected)
+  std::optional<double> from;  ///< start of the window (default: detected)
+  std::optional<double> after; ///< detect the window after this time only (a branch's switch)
   int flag = 0;               ///< which flag of a multi-flag run (0-based)
   int dmd_rank = 0;           ///< SVD truncation rank; 0 = automatic
   bool write_files = true;    ///< write analysis.json, the CSVs, and update summary.json
