@@ -158,6 +158,28 @@ for n in 1 2 3; do
   else fail "kill_$n: restarted time series differs"; fi
 done
 
+# A branch (parameter continuation): a new run from a checkpoint with another beta; keys
+# other than the circuit's beta and omega0 are refused, and a restart in place names --out.
+src="$work/branch_src"
+"$exe" run "$work/tiny.toml" --out "$src" -q --stop-at 0.2 >/dev/null 2>&1
+checks=$((checks + 1))
+"$exe" run --restart "$src" --out "$work/branch" --set circuit.beta=3 -q >/dev/null 2>"$work/stderr"
+rc=$?
+if [ $rc -eq 0 ] && grep -qF '"branched_at"' "$work/branch/summary.json" &&
+   grep -qF '"circuit.beta": 3' "$work/branch/summary.json" && [ -f "$work/branch/analysis.json" ] &&
+   grep -q '^beta = 3' "$work/branch/config.toml" && grep -q '^beta = 0.3' "$src/config.toml"; then
+  echo "ok   branch: beta 0.3 -> 3 from t = $(grep -o '"branched_at": [0-9.e+-]*' "$work/branch/summary.json" | awk '{print $2}')"
+else fail "branch: exit $rc"; fi
+checks=$((checks + 1))
+"$exe" run --restart "$src" --out "$work/branch_bad" --set flag.stiffness=0.4 -q >/dev/null 2>"$work/stderr"
+rc=$?
+"$exe" run --restart "$src" --set circuit.beta=3 -q >/dev/null 2>"$work/stderr2"
+rc2=$?
+if [ $rc -eq 2 ] && grep -qF "flag.stiffness" "$work/stderr" && [ ! -e "$work/branch_bad" ] &&
+   [ $rc2 -eq 2 ] && grep -qF -- "--out" "$work/stderr2"; then
+  echo "ok   branch_refused: $(head -c 160 "$work/stderr")"
+else fail "branch_refused: exit $rc / $rc2"; fi
+
 # A checkpoint of another case: an edited config.toml is refused naming the key.
 out="$work/edited"
 "$exe" run "$work/tiny.toml" --out "$out" -q --stop-at 0.2 >/dev/null 2>&1
