@@ -4,7 +4,8 @@ paper's figures 10c and 12; docs/paper-comparison.md): for every beta the RC cas
 (omega0 = 0), the RLC case with the largest Cp, its gain over RC, the frequency ratio
 omega0/omega there, the circuit's damping ratio zeta = 1/(2 beta omega0), and the paper's
 estimate (4.5) of the optimal ratio, Pi(zeta) = sqrt(1 + zeta^2) + zeta, which the paper
-says its optima lie at or above. Only complete, settled cases count (summary.json
+says its optima lie at or above, and the share of Cp the voltage's third harmonic carries
+there (analysis.json `harmonics`). Only complete, settled cases count (summary.json
 `settling`); the others are listed with their state.
 
     build/piezoflag sweep examples/sweep_fig12_contours.toml --collect
@@ -52,6 +53,7 @@ def read_cases(sweep):
                 settling = json.loads(summary.read_text()).get("settling", "")
             except json.JSONDecodeError:
                 settling = "unreadable summary.json"
+        shares = harmonic_shares(case_dir / "analysis.json")
         beta, w0, omega = number(r[BETA]), number(r[OMEGA0]), number(r["omega"])
         cases.append({
             "beta": beta, "omega0": w0, "status": r["status"], "settling": settling,
@@ -59,8 +61,22 @@ def read_cases(sweep):
             "amplitude": number(r.get("amplitude")),
             "ratio": w0 / omega if w0 > 0 and omega > 0 else math.nan,
             "zeta": 1 / (2 * beta * w0) if w0 > 0 else math.inf,
+            "share1": shares.get(1, math.nan), "share3": shares.get(3, math.nan),
         })
     return cases
+
+
+def harmonic_shares(path):
+    """{k: share of Cp at k omega} from analysis.json's `harmonics` ({} without it)."""
+    if not path.exists():
+        return {}
+    try:
+        h = json.loads(path.read_text()).get("harmonics")
+    except json.JSONDecodeError:
+        return {}
+    if not isinstance(h, dict) or "harmonics" not in h:
+        return {}
+    return {x["k"]: x["share"] for x in h["harmonics"]}
 
 
 def usable(c):
@@ -91,15 +107,17 @@ def main():
         with open(a.cases, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["beta", "omega0", "zeta", "status", "settling", "mode", "omega",
-                        "omega0_over_omega", "amplitude_p2p", "cp"])
+                        "omega0_over_omega", "amplitude_p2p", "cp", "cp_share_omega",
+                        "cp_share_3omega"])
             for c in sorted(cases, key=lambda c: (c["beta"], c["omega0"])):
                 w.writerow([fmt(c["beta"]), fmt(c["omega0"]), fmt(c["zeta"]), c["status"],
                             c["settling"], c["mode"], fmt(c["omega"]), fmt(c["ratio"]),
-                            fmt(c["amplitude"]), fmt(c["cp"])])
+                            fmt(c["amplitude"]), fmt(c["cp"]), fmt(c["share1"], 3),
+                            fmt(c["share3"], 3)])
     out = csv.writer(sys.stdout)
     out.writerow(["beta", "cp_rc", "rc_settled", "best_omega0", "cp_best_rlc", "gain_over_rc",
                   "omega_at_best", "omega0_over_omega", "zeta", "pi_zeta_eq_4_5",
-                  "settled_rlc_cases", "rlc_cases"])
+                  "cp_share_3omega_at_best", "settled_rlc_cases", "rlc_cases"])
     for beta in sorted({c["beta"] for c in cases}):
         row = [c for c in cases if c["beta"] == beta]
         rc = [c for c in row if c["omega0"] == 0]
@@ -115,7 +133,7 @@ def main():
             fmt(best["omega"]) if best else "", fmt(best["ratio"]) if best else "",
             fmt(best["zeta"]) if best else "",
             fmt(pi_estimate(best["zeta"])) if best and math.isfinite(best["zeta"]) else "",
-            len(good), len(rlc)])
+            fmt(best["share3"], 3) if best else "", len(good), len(rlc)])
 
 
 if __name__ == "__main__":

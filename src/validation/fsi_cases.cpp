@@ -38,9 +38,11 @@ Params cylinder_case(double re, int cells_per_diameter, double t_end) {
   ns.boundary = {BoundaryKind::Inflow, BoundaryKind::Outflow, BoundaryKind::FreeSlip,
                  BoundaryKind::FreeSlip};
   const double h = 1.0 / cells_per_diameter;
-  GridAxisParams x{{-10, 30}, 0, {-1, 3}, h}, y{{-15, 15}, 0, {-1.5, 1.5}, h};
+  // The inflow 20 D upstream: at 10 D it raised St by 1.2% and Cd by 1.8% (D/20), and put
+  // St and C_L just above the published spread at D/40; 30 D changes St by 0.1% more.
+  GridAxisParams x{{-20, 30}, 0, {-1, 3}, h}, y{{-15, 15}, 0, {-1.5, 1.5}, h};
   // Each axis is searched with the other coarse and uniform, so that the trials are cheap.
-  const GridAxisParams coarse_x{{-10, 30}, 40, {-10, 30}, 0.0};
+  const GridAxisParams coarse_x{{-20, 30}, 50, {-20, 30}, 0.0};
   const GridAxisParams coarse_y{{-15, 15}, 30, {-15, 15}, 0.0};
   ns.y = coarse_y;
   x.cells = cells_for(x, p, true);

@@ -9,7 +9,7 @@
 namespace piezoflag::validation {
 
 /// A fixed circular cylinder (D = 1 at the origin) in a uniform stream at Re = U D / nu:
-/// domain [-10, 30] x [-15, 15] (inflow, convective outflow, free-slip sides), uniform
+/// domain [-20, 30] x [-15, 15] (inflow, convective outflow, free-slip sides), uniform
 /// spacing h = 1 / cells_per_diameter on [-1, 3] x [-1.5, 1.5], stretched beyond (ratio
 /// <= 1.1). The cylinder spins at rate 1 for t < 2, a kick that starts the shedding.
 Params cylinder_case(double re, int cells_per_diameter, double t_end);
