@@ -43,6 +43,11 @@ def read_cases(sweep):
     for key in (BETA, OMEGA0, "status", "omega", "cp", "mode"):
         if rows and key not in rows[0]:
             fail(f"{path} has no column '{key}': the sweep must vary {BETA} and {OMEGA0}")
+    # Varied keys besides beta and omega0 (flag.stiffness in the figure 5 sweep) split the
+    # table: one optimum per beta and per value of them.
+    head = list(rows[0].keys()) if rows else []
+    others = head[1:head.index("status")] if "status" in head else []
+    others = [k for k in others if k not in (BETA, OMEGA0)]
     cases = []
     for r in rows:
         case_dir = sweep / f"case_{int(r['case']):04d}"
@@ -56,14 +61,14 @@ def read_cases(sweep):
         shares = harmonic_shares(case_dir / "analysis.json")
         beta, w0, omega = number(r[BETA]), number(r[OMEGA0]), number(r["omega"])
         cases.append({
-            "beta": beta, "omega0": w0, "status": r["status"], "settling": settling,
+            "group": tuple(r[k] for k in others), "beta": beta, "omega0": w0, "status": r["status"], "settling": settling,
             "mode": r["mode"], "omega": omega, "cp": number(r["cp"]),
-            "amplitude": number(r.get("amplitude")),
+            "amplitude": number(r.get("amplitude")), "mean": number(r.get("mean_deflection")),
             "ratio": w0 / omega if w0 > 0 and omega > 0 else math.nan,
             "zeta": 1 / (2 * beta * w0) if w0 > 0 else math.inf,
             "share1": shares.get(1, math.nan), "share3": shares.get(3, math.nan),
         })
-    return cases
+    return others, cases
 
 
 def harmonic_shares(path):
@@ -102,31 +107,34 @@ def main():
     ap.add_argument("sweep", type=Path, help="sweep directory (holds sweep.csv)")
     ap.add_argument("--cases", type=Path, help="also write every case's row to this CSV")
     a = ap.parse_args()
-    cases = read_cases(a.sweep)
+    others, cases = read_cases(a.sweep)
     if a.cases:
         with open(a.cases, "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["beta", "omega0", "zeta", "status", "settling", "mode", "omega",
-                        "omega0_over_omega", "amplitude_p2p", "cp", "cp_share_omega",
+            w.writerow(others + ["beta", "omega0", "zeta", "status", "settling", "mode", "omega",
+                        "omega0_over_omega", "amplitude_p2p", "mean_deflection", "cp",
+                        "cp_share_omega",
                         "cp_share_3omega"])
-            for c in sorted(cases, key=lambda c: (c["beta"], c["omega0"])):
-                w.writerow([fmt(c["beta"]), fmt(c["omega0"]), fmt(c["zeta"]), c["status"],
+            for c in sorted(cases, key=lambda c: (c["group"], c["beta"], c["omega0"])):
+                w.writerow(list(c["group"]) + [fmt(c["beta"]), fmt(c["omega0"]), fmt(c["zeta"]), c["status"],
                             c["settling"], c["mode"], fmt(c["omega"]), fmt(c["ratio"]),
-                            fmt(c["amplitude"]), fmt(c["cp"]), fmt(c["share1"], 3),
+                            fmt(c["amplitude"]), fmt(c["mean"]), fmt(c["cp"]), fmt(c["share1"], 3),
                             fmt(c["share3"], 3)])
     out = csv.writer(sys.stdout)
-    out.writerow(["beta", "cp_rc", "rc_settled", "best_omega0", "cp_best_rlc", "gain_over_rc",
+    out.writerow(others + ["beta", "cp_rc", "rc_settled", "best_omega0", "cp_best_rlc", "gain_over_rc",
                   "omega_at_best", "omega0_over_omega", "zeta", "pi_zeta_eq_4_5",
                   "cp_share_3omega_at_best", "settled_rlc_cases", "rlc_cases"])
-    for beta in sorted({c["beta"] for c in cases}):
-        row = [c for c in cases if c["beta"] == beta]
+    for group, beta in sorted({(c["group"], c["beta"]) for c in cases}):
+        row = [c for c in cases if c["beta"] == beta and c["group"] == group]
         rc = [c for c in row if c["omega0"] == 0]
         rlc = [c for c in row if c["omega0"] > 0]
         good = [c for c in rlc if usable(c)]
         best = max(good, key=lambda c: c["cp"]) if good else None
+        if not any(c["status"] != "pending" for c in row):
+            continue  # nothing of this load run yet
         cp_rc = rc[0]["cp"] if rc and rc[0]["status"] == "complete" else math.nan
         rc_state = (rc[0]["settling"] or rc[0]["status"]) if rc else "not run"
-        out.writerow([
+        out.writerow(list(group) + [
             fmt(beta), fmt(cp_rc), rc_state,
             fmt(best["omega0"]) if best else "", fmt(best["cp"]) if best else "",
             fmt(best["cp"] / cp_rc) if best and cp_rc > 0 else "",
