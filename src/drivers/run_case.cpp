@@ -7,6 +7,7 @@
 #include <exception>
 #include <fstream>
 #include <stdexcept>
+#include <utility>
 
 #include "config.hpp"
 #include "config/case_binding.hpp"
@@ -97,6 +98,56 @@ void check_checkpoint_case(const std::filesystem::path& dir, const CaseBinding& 
       file, list, refused.size() == 1 ? "s" : "", may));
 }
 
+/// Runs `body` as the writer of the run directory `dir`, which it may create: holds its
+/// lock for the whole run (a second run, a restart, an analysis or a sweep case there is
+/// refused with the holder's pid), refuses a directory that holds a run unless
+/// `overwrite` (`elsewhere` says how to write elsewhere), clears what an earlier run left,
+/// and marks the run interrupted if `body` throws. Bad input writes nothing: a directory
+/// this call created goes again.
+template <class F>
+int in_new_run_directory(const std::filesystem::path& dir, bool overwrite, const char* who,
+                         const char* elsewhere, F&& body) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool existed = fs::exists(dir, ec);
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw InputError(
+        fmt::format("cannot create run directory '{}': {}", dir.string(), ec.message()));
+  try {
+    const output::RunDirectoryLock lock(dir, who);
+    if (!overwrite && output::holds_run(dir))
+      throw InputError(fmt::format("run directory '{}' already holds a run (config.toml / "
+                                   "summary.json); give {}, or --overwrite to replace it",
+                                   dir.string(), elsewhere));
+    // Nothing of an earlier run (analysis*.json/csv, line probes, a checkpoint) may
+    // survive beside this one.
+    output::clear_run_owned_files(dir);
+    return marking_interruptions(dir, body);
+  } catch (const InputError&) {
+    if (!existed) fs::remove_all(dir, ec);
+    throw;
+  }
+}
+
+/// The case of the coupled run in `dir` (its config.toml) and its checkpoint, bound to
+/// it; InputError naming `dir` for another kind of run, a missing or damaged checkpoint,
+/// or one of another case.
+std::pair<Params, Checkpoint> case_and_checkpoint(const std::filesystem::path& dir) {
+  Params p = load_case((dir / "config.toml").string());
+  if (run_kind(p) != RunKind::Coupled)
+    throw InputError(fmt::format("--restart {}: only flow–structure runs (a navier_stokes "
+                                 "fluid with a flag or a body) write checkpoints",
+                                 dir.string()));
+  try {
+    BoundCheckpoint bound = read_bound_checkpoint(dir / "checkpoint.h5");
+    check_checkpoint_case(dir, bound.binding, p);
+    return {std::move(p), std::move(bound.checkpoint)};
+  } catch (const std::runtime_error& e) {
+    throw InputError(fmt::format("--restart {}: {}", dir.string(), e.what()));
+  }
+}
+
 /// The "branched_from" record of the run in `dir` (null when it is no branch, or its
 /// summary.json cannot be read).
 nlohmann::json branch_of(const std::filesystem::path& dir) {
@@ -166,39 +217,14 @@ int run_case(const Params& p, const std::filesystem::path& dir, bool progress, d
   const RunKind kind = run_kind(p);
   if (stop_at >= 0 && kind != RunKind::Coupled)
     throw InputError("--stop-at applies to flow-structure runs (they write checkpoints)");
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const bool existed = fs::exists(dir, ec);
-  fs::create_directories(dir, ec);
-  if (ec)
-    throw InputError(
-        fmt::format("cannot create run directory '{}': {}", dir.string(), ec.message()));
-  try {
-    // Held for the whole run: a second run, a restart, an analysis or a sweep case on
-    // this directory is refused with the holder's pid while it writes.
-    const output::RunDirectoryLock lock(dir, "run");
-    if (!overwrite && output::holds_run(dir))
-      throw InputError(fmt::format(
-          "run directory '{}' already holds a run (config.toml / summary.json); give "
-          "--out NEW_DIR to write elsewhere, or --overwrite to replace it",
-          dir.string()));
-    // Nothing of an earlier run (analysis*.json/csv, line probes, a checkpoint) may
-    // survive beside this one.
-    output::clear_run_owned_files(dir);
-    return marking_interruptions(dir, [&] {
-      switch (kind) {
-      case RunKind::Structure: return run_structure_case(p, dir, progress);
-      case RunKind::Flow: return run_flow_case(p, dir, progress);
-      case RunKind::Coupled: return run_fsi_case(p, dir, progress, stop_at);
-      }
-      return 1;
-    });
-  } catch (const InputError&) {
-    // Bad input writes nothing: a directory this call created for it goes again (it
-    // holds at most the lock file and the start of a run that never ran).
-    if (!existed) fs::remove_all(dir, ec);
-    throw;
-  }
+  return in_new_run_directory(dir, overwrite, "run", "--out NEW_DIR to write elsewhere", [&] {
+    switch (kind) {
+    case RunKind::Structure: return run_structure_case(p, dir, progress);
+    case RunKind::Flow: return run_flow_case(p, dir, progress);
+    case RunKind::Coupled: return run_fsi_case(p, dir, progress, stop_at);
+    }
+    return 1;
+  });
 }
 
 int restart_case(const std::filesystem::path& dir, bool progress, double t_end_override,
@@ -206,19 +232,9 @@ int restart_case(const std::filesystem::path& dir, bool progress, double t_end_o
   if (!std::filesystem::is_directory(dir))
     throw InputError(fmt::format("--restart {}: no such run directory", dir.string()));
   const output::RunDirectoryLock lock(dir, "--restart");
-  Params p = load_case((dir / "config.toml").string());
-  if (run_kind(p) != RunKind::Coupled)
-    throw InputError(fmt::format("--restart {}: only flow–structure runs (a navier_stokes "
-                                 "fluid with a flag or a body) write checkpoints",
-                                 dir.string()));
-  Checkpoint ckpt;
-  try {
-    BoundCheckpoint bound = read_bound_checkpoint(dir / "checkpoint.h5");
-    check_checkpoint_case(dir, bound.binding, p);
-    ckpt = std::move(bound.checkpoint);
-  } catch (const std::runtime_error& e) {
-    throw InputError(fmt::format("--restart {}: {}", dir.string(), e.what()));
-  }
+  auto bound = case_and_checkpoint(dir);
+  Params& p = bound.first;
+  const Checkpoint& ckpt = bound.second;
   if (t_end_override > 0) {
     if (t_end_override <= ckpt.t)
       throw InputError(fmt::format("--set run.t_end = {} with --restart: allowed t_end > the "
@@ -267,52 +283,24 @@ int branch_case(const std::filesystem::path& src, const std::filesystem::path& d
                                  "own; leave --out away to continue the run itself",
                                  src.string(), dst.string()));
   const output::RunDirectoryLock src_lock(src, "--restart --out");
-  const Params from = load_case((src / "config.toml").string());
-  if (run_kind(from) != RunKind::Coupled)
-    throw InputError(fmt::format("--restart {}: only flow–structure runs (a navier_stokes "
-                                 "fluid with a flag or a body) write checkpoints",
-                                 src.string()));
-  Checkpoint ckpt;
-  try {
-    BoundCheckpoint bound = read_bound_checkpoint(src / "checkpoint.h5");
-    check_checkpoint_case(src, bound.binding, from);
-    ckpt = std::move(bound.checkpoint);
-  } catch (const std::runtime_error& e) {
-    throw InputError(fmt::format("--restart {}: {}", src.string(), e.what()));
-  }
+  const auto bound = case_and_checkpoint(src);
+  const Params& from = bound.first;
+  const Checkpoint& ckpt = bound.second;
   Params p = branched_params(from, overrides, src, ckpt.t);
   p.run.out = dst.string();
   check_run_budget(p);
-
-  const bool existed = fs::exists(dst, ec);
-  fs::create_directories(dst, ec);
-  if (ec)
-    throw InputError(
-        fmt::format("cannot create run directory '{}': {}", dst.string(), ec.message()));
-  try {
-    const output::RunDirectoryLock lock(dst, "--restart --out");
-    if (!overwrite && output::holds_run(dst))
-      throw InputError(fmt::format(
-          "run directory '{}' already holds a run (config.toml / summary.json); give "
-          "another --out, or --overwrite to replace it",
-          dst.string()));
-    output::clear_run_owned_files(dst);
-    return marking_interruptions(dst, [&] {
-      mark_run_in_progress(dst);
-      copy_record(src, dst);
-      output::write_text_atomically(dst / "config.toml", resolved_toml(p));
-      nlohmann::json branch = {{"run", fs::absolute(src).lexically_normal().string()},
-                               {"t", ckpt.t},
-                               {"changed", nlohmann::json::object()}};
-      for (const std::string& k : differing_case_keys(resolved_toml(from), "source",
-                                                      resolved_toml(p), "branch"))
-        if (k != "run.out" && k != "run.t_end") branch["changed"][k] = key_value(p, k);
-      return resume_fsi_case(p, dst, ckpt, progress, stop_at, branch);
-    });
-  } catch (const InputError&) {
-    if (!existed) fs::remove_all(dst, ec);
-    throw;
-  }
+  return in_new_run_directory(dst, overwrite, "--restart --out", "another --out", [&] {
+    mark_run_in_progress(dst);
+    copy_record(src, dst);
+    output::write_text_atomically(dst / "config.toml", resolved_toml(p));
+    nlohmann::json branch = {{"run", fs::absolute(src).lexically_normal().string()},
+                             {"t", ckpt.t},
+                             {"changed", nlohmann::json::object()}};
+    for (const std::string& k :
+         differing_case_keys(resolved_toml(from), "source", resolved_toml(p), "branch"))
+      if (k != "run.out" && k != "run.t_end") branch["changed"][k] = key_value(p, k);
+    return resume_fsi_case(p, dst, ckpt, progress, stop_at, branch);
+  });
 }
 
 } // namespace piezoflag
