@@ -152,6 +152,7 @@ target_link_libraries(piezoflag_model PUBLIC piezoflag_structure)
 add_library(piezoflag_coupling
   src/coupling/feedback_forcing.cpp
   src/coupling/coupled_system.cpp
+  src/coupling/sheet_points.cpp
   src/coupling/checkpoint.cpp)
 target_include_directories(piezoflag_coupling PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>

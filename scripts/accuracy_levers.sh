@@ -8,7 +8,7 @@
 #   scripts/accuracy_levers.sh LEVERS.txt OUT.csv [RUNDIR] [BIN]
 set -euo pipefail
 levers=$1 out=$2 rundir=${3:-runs/levers} bin=${4:-build/piezoflag}
-case=examples/inverted_piezo_flag_re200.toml
+case=${CASE:-examples/inverted_piezo_flag_re200.toml}
 export OMP_NUM_THREADS=1
 mkdir -p "$rundir"
 [[ -f $out ]] || echo "label,omega,tip_p2p,Cp,mode,wall_s,wall_s_per_time,cpu_s,cpu_s_per_time,fluid_steps,ms_fluid,ms_structure,ms_forcing,overrides" >"$out"

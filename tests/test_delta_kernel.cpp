@@ -18,7 +18,7 @@ using namespace piezoflag;
 namespace {
 
 constexpr DeltaKernel kAll[] = {DeltaKernel::Peskin4, DeltaKernel::Roma3, DeltaKernel::Hat2,
-                                DeltaKernel::Bspline4, DeltaKernel::Bspline3};
+                                DeltaKernel::Bspline4, DeltaKernel::Bspline3, DeltaKernel::Keys4};
 
 /// sum over the kernel's points of (r - j)^p phi(r - j) for a point at s grid spacings.
 double moment(DeltaKernel k, double s, int p) {
@@ -80,6 +80,8 @@ TEST_SUITE("delta_kernel" * piezoflag::testing::unit) {
       // The B-splines are the n-fold convolutions of the unit box: variance n/12.
       CHECK(moment(DeltaKernel::Bspline4, s, 2) == doctest::Approx(1.0 / 3).epsilon(1e-13));
       CHECK(moment(DeltaKernel::Bspline3, s, 2) == doctest::Approx(0.25).epsilon(1e-13));
+      // Keys' kernel is built to interpolate quadratics: its second moment vanishes.
+      CHECK(std::abs(moment(DeltaKernel::Keys4, s, 2)) < 1e-13);
       // The hat's second moment is r (1 - r): the kernel is narrowest at a node.
       CHECK(moment(DeltaKernel::Hat2, s, 2) == doctest::Approx(s * (1 - s)).epsilon(1e-13));
     }

@@ -8,11 +8,13 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "config.hpp"
 #include "coupling/feedback_forcing.hpp"
+#include "coupling/sheet_points.hpp"
 #include "drivers/fsi_driver.hpp"
 #include "drivers/run_case.hpp"
 #include "piezoflag/errors.hpp"
@@ -100,6 +102,53 @@ TEST_SUITE("fsi_unit" * piezoflag::testing::unit) {
     }
   }
 
+  TEST_CASE("retracted sheet points: on the beam, evenly spaced, and their force is the transpose") {
+    using V2 = SheetPoints::Vec2;
+    const int n = 10;
+    const double ds = 0.1, delta = 0.03;
+    // A bent polygon: node j at (j ds, (j ds)^2), so every point lies on a known segment.
+    std::vector<V2> X(n + 1), V(n + 1);
+    for (int j = 0; j <= n; ++j)
+      X[j] = V2(j * ds, j * ds * j * ds), V[j] = V2(std::sin(j), std::cos(2.0 * j));
+    SheetPoints at_nodes(n, ds, 0.0, 0.0);
+    CHECK(at_nodes.at_nodes());
+    CHECK(at_nodes.at_point(X, 7) == X[7]);
+    CHECK(at_nodes.weight(0) == doctest::Approx(0.05));
+    SheetPoints pts(n, ds, delta, delta);
+    REQUIRE(pts.size() == std::size_t(n + 1));
+    // The ends sit delta in from the nodes 0 and n along the first and last segments.
+    CHECK(pts.at_point(X, 0).x() == doctest::Approx(delta).epsilon(1e-12));
+    CHECK(pts.at_point(X, n).x() == doctest::Approx(1.0 - delta).epsilon(1e-12));
+    double w_sum = 0;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      w_sum += pts.weight(k);
+      const double s = delta + k * (1.0 - 2 * delta) / n; // arc parameter along x
+      const int j = std::min(int(s / ds), n - 1);
+      const double t = s / ds - j;
+      CHECK(pts.at_point(X, k).y() ==
+            doctest::Approx((1 - t) * X[j].y() + t * X[j + 1].y()).epsilon(1e-12));
+    }
+    CHECK(w_sum == doctest::Approx(1.0 - 2 * delta).epsilon(1e-12));
+    // Transpose: the total force and the power on the nodes are the points' own.
+    std::vector<double> fx(n + 1), fy(n + 1);
+    for (int k = 0; k <= n; ++k)
+      fx[k] = 1.0 + 0.3 * k, fy[k] = std::cos(0.7 * k);
+    const std::vector<V2> F = pts.to_nodes(fx, fy);
+    V2 total_nodes = V2::Zero(), total_points = V2::Zero();
+    double power_nodes = 0, power_points = 0;
+    for (int j = 0; j <= n; ++j) {
+      const double wj = (j == 0 || j == n) ? 0.5 * ds : ds;
+      total_nodes += wj * F[j], power_nodes += wj * F[j].dot(V[j]);
+    }
+    for (int k = 0; k <= n; ++k) {
+      total_points += pts.weight(k) * V2(fx[k], fy[k]);
+      power_points += pts.weight(k) * V2(fx[k], fy[k]).dot(pts.at_point(V, k));
+    }
+    CHECK((total_nodes - total_points).norm() < 1e-13);
+    CHECK(power_nodes == doctest::Approx(power_points).epsilon(1e-13));
+    CHECK_THROWS_AS(SheetPoints(n, ds, 0.5, 0.5), std::invalid_argument);
+  }
+
   TEST_CASE("the implicit feedback brings a stream to rest at a ring, stably for any gain") {
     // The explicit form (F from the velocity before the step) is unstable once
     // |b| dt R > 2 (here R dt ~ 3, so |b| > 1); the implicit one is stable for all gains.
@@ -181,6 +230,20 @@ iteration_tol = 1e-5
     CHECK_THROWS_WITH_AS(check_fsi_geometry(cyl), doctest::Contains("overlap"), InputError);
     Params small = parse_case(kFlagCase, "c", {"fluid.y.range=[-0.9, 0.9]", "fluid.y.uniform=[-0.8, 0.8]", "fluid.y.cells=90"});
     CHECK_THROWS_WITH_AS(check_fsi_geometry(small), doctest::Contains("too long"), InputError);
+    // The retracted points must keep 3/4 of the flag: on a grid of h = 0.05 that allows
+    // up to 2.5 h per edge, and the message names the key and that bound.
+    const std::vector<std::string> coarse{"fluid.x.spacing=0.05", "fluid.y.spacing=0.05",
+                                          "fluid.x.cells=120", "fluid.y.cells=90"};
+    auto with = [&](const std::string& kv) {
+      std::vector<std::string> o = coarse;
+      o.push_back(kv);
+      return parse_case(kFlagCase, "c", o);
+    };
+    CHECK_NOTHROW(check_fsi_geometry(with("coupling.edge_retraction=2.5")));
+    CHECK_THROWS_WITH_AS(check_fsi_geometry(with("coupling.edge_retraction=2.6")),
+                         doctest::Contains("allowed up to 2.5"), InputError);
+    CHECK_THROWS_AS(parse_case(kFlagCase, "c", {"coupling.edge_retraction=-0.5"}), InputError);
+    CHECK_THROWS_AS(parse_case(kFlagCase, "c", {"coupling.edge_retraction=5"}), InputError);
     // The fixed-step integrator restarts and lands on fluid steps like IDA: no refusal.
     CHECK_NOTHROW(check_fsi_geometry(parse_case(kFlagCase, "c", {"solver.method=\"fixed_step\""})));
   }

@@ -15,7 +15,10 @@
 ///   bspline3  the quadratic B-spline, 3 points: m2 = 1/4 for every shift, smooth (C1);
 ///   bspline4  the cubic B-spline, 4 points: m2 = 1/3 for every shift, the smoothest (C2);
 ///   peskin4   Peskin (2002), 4 points: sum of squares 3/8 for every shift [0.524], the
-///             default and the widest.
+///             default and the widest;
+///   keys4     Keys' (1981) cubic convolution, 4 points, with negative outer lobes: m2 = 0
+///             for every shift, so it interpolates a quadratic field exactly; C1. No
+///             smearing at second order, at the price of weights of both signs.
 
 #include <algorithm>
 #include <array>
@@ -25,11 +28,11 @@
 
 namespace piezoflag {
 
-enum class DeltaKernel { Peskin4, Roma3, Hat2, Bspline4, Bspline3 };
+enum class DeltaKernel { Peskin4, Roma3, Hat2, Bspline4, Bspline3, Keys4 };
 
 /// The case-file names (`coupling.kernel`), in the enum's order.
-inline constexpr std::array<std::string_view, 5> delta_kernel_names{"peskin4", "roma3", "hat2",
-                                                                    "bspline4", "bspline3"};
+inline constexpr std::array<std::string_view, 6> delta_kernel_names{
+    "peskin4", "roma3", "hat2", "bspline4", "bspline3", "keys4"};
 
 /// The kernel of a case-file name; Peskin4 for an unknown one (the schema admits only these).
 inline DeltaKernel delta_kernel_from_name(std::string_view name) {
@@ -45,7 +48,8 @@ inline int delta_kernel_width(DeltaKernel k) {
   case DeltaKernel::Roma3:
   case DeltaKernel::Bspline3: return 3;
   case DeltaKernel::Peskin4:
-  case DeltaKernel::Bspline4: return 4;
+  case DeltaKernel::Bspline4:
+  case DeltaKernel::Keys4: return 4;
   }
   return 4;
 }
@@ -70,6 +74,10 @@ inline double delta_kernel_phi(DeltaKernel k, double r) {
   case DeltaKernel::Bspline4:
     if (r < 1) return 2.0 / 3.0 - r * r + 0.5 * r * r * r;
     if (r < 2) return (2 - r) * (2 - r) * (2 - r) / 6;
+    return 0;
+  case DeltaKernel::Keys4: // parameter a = -1/2, the one of third-order accuracy
+    if (r < 1) return 1 + r * r * (1.5 * r - 2.5);
+    if (r < 2) return 2 + r * (-4 + r * (2.5 - 0.5 * r));
     return 0;
   }
   return 0;

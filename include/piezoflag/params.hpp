@@ -248,6 +248,10 @@ struct CouplingParams {
   /// A run whose slip |U - V| at any body point exceeds this (in freestream units) has
   /// diverged: it stops there, partial, naming the point (a healthy run stays below 0.1).
   double max_slip = 1.0;
+  /// How far a flag's Lagrangian points are held back from each edge, in grid spacings h
+  /// (0 = the points are the beam's nodes): the smoothed sheet's reach past its edges,
+  /// an O(h) error, cancelled (docs/convergence.md "Edge retraction").
+  double edge_retraction = 0.0;
   /// Lagrangian point spacing on rigid bodies, in grid spacings h (0.3..2).
   double body_spacing = 1.0;
   /// The structure's IDA tolerances inside a coupled run (they replace solver.rtol and

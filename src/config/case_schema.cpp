@@ -413,12 +413,13 @@ Table<CouplingParams> coupling_table() {
                "the integral gain a"),
           real("feedback_b", &C::feedback_b, Range{.lo = -1e12, .hi = 0, .hi_open = true},
                "the proportional gain b"),
-          word("kernel", &C::kernel, {"peskin4", "roma3", "hat2", "bspline4", "bspline3"},
+          word("kernel", &C::kernel, {"peskin4", "roma3", "hat2", "bspline4", "bspline3", "keys4"},
                "regularized delta function (include/piezoflag/delta_kernel.hpp): peskin4 = "
                "Peskin's 4-point (the widest); roma3 = Roma, Peskin & Berger's 3-point; hat2 "
                "= the 2-point hat (bilinear, the narrowest); bspline4 = the cubic B-spline (4 "
                "points, smooth, narrower than peskin4); bspline3 = the quadratic B-spline (3 "
-               "points, smooth, narrower than roma3); docs/convergence.md compares their "
+               "points, smooth, narrower than roma3); keys4 = Keys' cubic convolution (4 points, "
+               "zero second moment, negative outer lobes); docs/convergence.md compares their "
                "accuracy"),
           integer("extrapolation", &C::extrapolation, 0, 1,
                   "the fluid force the structure feels over a fluid step: 0 = held at the last "
@@ -434,6 +435,11 @@ Table<CouplingParams> coupling_table() {
           real("max_slip", &C::max_slip, open_between(0, 1e6),
                "a slip |U - V| above this (freestream units) at any body point stops the run "
                "as diverged, partial, naming the point (a healthy run stays below 0.1)"),
+          real("edge_retraction", &C::edge_retraction, between(0, 4),
+               "how far a flag's Lagrangian points are held back from each of its edges, in "
+               "grid spacings h (0 = the points are the beam's nodes): cancels the O(h) "
+               "reach of the smoothed sheet past its edges (docs/convergence.md \"Edge "
+               "retraction\")"),
           real("body_spacing", &C::body_spacing, between(0.3, 2.0),
                "Lagrangian point spacing on rigid bodies, in grid spacings h"),
           real("rtol", &C::rtol, Range{.lo = 1e-14, .hi = 1, .hi_open = true},

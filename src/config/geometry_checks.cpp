@@ -99,11 +99,23 @@ void validate_flags(const Params& p, const FlowGridInfo& g) {
   }
 }
 
+/// The retracted points must leave most of the flag: both edges together lose at most a
+/// quarter of it.
+void validate_edge_retraction(const Params& p, const FlowGridInfo& g) {
+  const double delta = p.coupling.edge_retraction * g.h;
+  if (!all_flags(p).empty() && 2 * delta > 0.25)
+    throw InputError(fmt::format(
+        "coupling.edge_retraction = {} holds the points {:.4g} back from each edge at h = "
+        "{:.4g}: allowed up to {:.4g} on this grid (2 edge_retraction h <= L / 4)",
+        p.coupling.edge_retraction, delta, g.h, 0.125 / g.h));
+}
+
 } // namespace
 
 void validate_coupled_geometry(const Params& p, const FlowGridInfo& grid) {
   validate_bodies(p, grid);
   validate_flags(p, grid);
+  validate_edge_retraction(p, grid);
 }
 
 } // namespace piezoflag

@@ -8,6 +8,7 @@
 
 #include "beam.hpp"
 #include "coupling/feedback_forcing.hpp"
+#include "coupling/sheet_points.hpp"
 #include "initial_shape.hpp"
 #include "integrator.hpp"
 #include "piezoflag/errors.hpp"
@@ -109,6 +110,10 @@ struct CoupledSystem::Flag {
     std::vector<int> modes;
   } start;
 
+  /// The Lagrangian points on the beam (the nodes, or held back from the edges).
+  std::unique_ptr<SheetPoints> sheet;
+  std::vector<Vec2> node_loads() const { return sheet->to_nodes(forcing->fx(), forcing->fy()); }
+
   /// Fills the points (flow frame) from the kinematics; dX from the step's start.
   void update_points() {
     const std::size_t n = kin.X.size();
@@ -117,12 +122,13 @@ struct CoupledSystem::Flag {
         p.dy.resize(n);
     p.w.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
-      const Vec2 X = kin.X[k] + offset;
+      const Vec2 X = sheet->at_point(kin.X, k) + offset;
       p.x[k] = X.x(), p.y[k] = X.y();
-      p.vx[k] = kin.V[k].x(), p.vy[k] = kin.V[k].y();
-      const Vec2 d = kin.X[k] - load->X0[k];
+      const Vec2 V = sheet->at_point(kin.V, k);
+      p.vx[k] = V.x(), p.vy[k] = V.y();
+      const Vec2 d = sheet->at_point(kin.X, k) - sheet->at_point(load->X0, k);
       p.dx[k] = d.x(), p.dy[k] = d.y();
-      p.w[k] = beam->node_weight(static_cast<int>(k));
+      p.w[k] = sheet->weight(k);
     }
   }
   void advance_to(double t1) {
@@ -223,6 +229,10 @@ CoupledSystem::CoupledSystem(const Params& p, std::unique_ptr<FluidModel> fluid)
     f.integ->initialize(0.0, y0, yp0);
     f.beam->evaluate(0.0, f.integ->state().data(), f.kin);
     f.F_now.assign(nn, Vec2::Zero()), f.F_prev = f.F_now;
+    // Both edges alike: the held edge barely moves, so its retraction hardly matters
+    // (held back at the free edge only, omega and Cp move by 0.07% and 0.3%).
+    const double delta = coupling.edge_retraction * h;
+    f.sheet = std::make_unique<SheetPoints>(f.params.n_segments, f.beam->ds(), delta, delta);
     f.update_points();
     f.forcing = std::make_unique<FeedbackForcing>(coupling.feedback_a, coupling.feedback_b, nn,
                                                   false);
@@ -338,11 +348,13 @@ CoupledSystem::ForceResidual CoupledSystem::force_residual(double dt) const {
   ForceResidual res;
   for (const Flag& f : flags_) {
     const StepLoad& load = *f.load;
+    const std::vector<Vec2> Fk = f.node_loads();
     for (std::size_t k = 0; k < load.F0.size(); ++k) {
       const Vec2 gk = load.F0[k] + dt * load.dF[k];
+      const double wk = f.beam->node_weight(static_cast<int>(k));
       res.g.push_back(gk.x()), res.g.push_back(gk.y());
-      res.r.push_back(f.forcing->fx()[k] - gk.x()), res.r.push_back(f.forcing->fy()[k] - gk.y());
-      res.w.push_back(f.points.w[k]), res.w.push_back(f.points.w[k]);
+      res.r.push_back(Fk[k].x() - gk.x()), res.r.push_back(Fk[k].y() - gk.y());
+      res.w.push_back(wk), res.w.push_back(wk);
     }
   }
   std::vector<double> F(res.g.size());
@@ -397,8 +409,7 @@ void CoupledSystem::finish_step(double dt) {
     f.forcing->finish_step(*fluid_, f.points, dt);
     slip_ = std::max(slip_, f.forcing->slip());
     f.F_prev = f.F_now;
-    for (std::size_t k = 0; k < f.F_now.size(); ++k)
-      f.F_now[k] = Vec2(f.forcing->fx()[k], f.forcing->fy()[k]);
+    f.F_now = f.node_loads();
     f.dt_prev = dt;
   }
 }
