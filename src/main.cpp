@@ -284,7 +284,8 @@ struct BenchCommand {
                     "also a window at the last CFL with coupling.max_iterations = N")
         ->check(in_range(2, 100));
     fsi->add_option("--grids", o.grids,
-                    "grid settings paper:H or fitted:H (each its own spin-up and window at the "
+                    "grid settings paper:H, fitted:H or retracted:H (each its own spin-up and "
+                    "window at the "
                     "first --cfl): the work-precision table in h")
         ->check(CLI::Validator(
             [](std::string& s) {
@@ -295,7 +296,7 @@ struct BenchCommand {
                 return std::string(e.what());
               }
             },
-            "paper:H|fitted:H"));
+            "paper:H|fitted:H|retracted:H"));
   }
   void add_fluid(CLI::App& bench) {
     FluidBenchOptions& o = fluid_opt;

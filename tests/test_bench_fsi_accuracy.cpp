@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "bench/bench_fsi.hpp"
+#include "config.hpp"
 #include "piezoflag/errors.hpp"
 #include "piezoflag/fluid_model.hpp"
 #include "validation/fsi_cases.hpp"
@@ -71,11 +72,12 @@ TEST_SUITE("bench_fsi_accuracy" * piezoflag::testing::unit) {
     CHECK_FALSE(r.band.has_value());
   }
 
-  TEST_CASE("grid settings: paper:H and fitted:H, anything else refused with the rule") {
+  TEST_CASE("grid settings: paper:H, fitted:H and retracted:H, anything else refused with the rule") {
     const GridSetting g = parse_grid_setting("fitted:0.0078");
     CHECK(g.family == "fitted");
     CHECK(g.h == 0.0078);
     CHECK(parse_grid_setting("paper:0.011").family == "paper");
+    CHECK(parse_grid_setting("retracted:0.0078").family == "retracted");
     CHECK(g.label() == "fitted");
     // An outer stretching bound other than the default is its own family for Richardson.
     const GridSetting s = parse_grid_setting("fitted:0.011:1.2");
@@ -85,7 +87,7 @@ TEST_SUITE("bench_fsi_accuracy" * piezoflag::testing::unit) {
     for (const char* bad : {"fitted", "coarse:0.02", "paper:0.5", "paper:0.02x", "paper:", "paper:0",
                             "fitted:0.01:1.3", "fitted:0.01:1", "fitted:0.01:x"})
       CHECK_THROWS_WITH_AS(parse_grid_setting(bad),
-                           doctest::Contains("expected paper:H or fitted:H"), InputError);
+                           doctest::Contains("expected paper:H, fitted:H or"), InputError);
   }
 
   TEST_CASE("the fitted setting: the figure sweeps' grid, kernel and ds = h") {
@@ -103,7 +105,18 @@ TEST_SUITE("bench_fsi_accuracy" * piezoflag::testing::unit) {
       CHECK(p.fluid.ns.x.uniform == std::array<double, 2>{-0.3, 1.8});
       CHECK(p.fluid.ns.y.uniform == std::array<double, 2>{-1.0, 1.0});
       CHECK(make_fluid_model(p.fluid)->pressure_mirrored());
+      CHECK(p.coupling.edge_retraction == 0.0);
+      // The retracted setting is the same grid with the fitted example's retraction.
+      Params r = validation::piezo_flag_case(0.25, 0.9, 0.3, 0.0, h, 80, 1.0);
+      validation::use_retracted_grid(r, h);
+      CHECK(r.fluid.ns.y.cells == ny);
+      CHECK(r.coupling.edge_retraction == validation::kFittedEdgeRetraction);
     }
+    // The fitted example is the retracted setting at h = 0.0078.
+    const Params ex = load_case(std::string(PIEZOFLAG_EXAMPLES_DIR) +
+                                "/inverted_piezo_flag_re200_fitted.toml");
+    CHECK(ex.coupling.edge_retraction == validation::kFittedEdgeRetraction);
+    CHECK(ex.coupling.kernel == "bspline3");
   }
 
   TEST_CASE("a window's rates over whole periods, not an odd count of unequal halves") {

@@ -264,7 +264,12 @@ TEST_SUITE("fsi_cylinder" * piezoflag::testing::validation) {
 
 TEST_SUITE("fsi_flag" * piezoflag::testing::validation) {
   TEST_CASE("piezoelectric inverted flag in a stream: it deflects, and the work balances") {
-    const Params p = parse_case(kFlagCase, "case.toml");
+    // With the points held back from the edges too: a wrong map from the nodes to the
+    // points (positions, velocities or the step's displacement) shows as slip.
+    for (const std::string& retraction : std::vector<std::string>{"0", "0.5"}) {
+    CAPTURE(retraction);
+    const Params p = parse_case(kFlagCase, "case.toml",
+                                {"coupling.edge_retraction=" + retraction});
     const FsiOutput out = simulate_fsi(p);
     REQUIRE(out.status == "complete");
     const auto tip = out.series("tip_y"), em = out.series("e_mech"), ee = out.series("e_elec");
@@ -287,6 +292,7 @@ TEST_SUITE("fsi_flag" * piezoflag::testing::validation) {
       max_slip = std::max(max_slip, slip[k]);
     CHECK(max_slip < 0.05);
     CHECK(*std::max_element(cerr.begin(), cerr.end()) < 1e-6);
+    }
   }
 }
 

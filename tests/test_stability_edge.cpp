@@ -57,6 +57,18 @@ TEST_SUITE("stability_edge" * piezoflag::testing::unit) {
     CHECK(stability_warnings(load_case(kFlag, {"flag.n_segments=60"})).empty());
   }
 
+  TEST_CASE("edge retraction of a whole segment or more is warned about") {
+    // ds = 1/150 = 0.606 h: 0.6 is inside, 0.75 leaves the end segments without a point.
+    CHECK(stability_warnings(load_case(kFlag, {"coupling.edge_retraction=0.6"})).empty());
+    const auto w = stability_warnings(load_case(kFlag, {"coupling.edge_retraction=0.75"}));
+    REQUIRE(w.size() == 1);
+    CHECK(any_contains(w, "edge_retraction below ds / h = 0.606"));
+    // The fitted example holds 0.75 h back at ds = h.
+    CHECK(stability_warnings(load_case(std::string(PIEZOFLAG_EXAMPLES_DIR) +
+                                       "/inverted_piezo_flag_re200_fitted.toml"))
+              .empty());
+  }
+
   TEST_CASE("a structure-only case has no fluid step and no grid to warn about") {
     const std::string heave = std::string(PIEZOFLAG_EXAMPLES_DIR) + "/heave_cantilever_rc.toml";
     CHECK(stability_warnings(load_case(heave)).empty());

@@ -198,7 +198,8 @@ std::optional<double> whole_number(const std::string& text) {
 
 GridSetting parse_grid_setting(const std::string& spec) {
   const auto bad = [&](const std::string& why) {
-    return InputError(fmt::format("bench fsi --grids: '{}': {}; expected paper:H or fitted:H "
+    return InputError(fmt::format("bench fsi --grids: '{}': {}; expected paper:H, fitted:H or "
+                                  "retracted:H "
                                   "with H, the spacing near the flag, in [0.004, 0.1], and "
                                   "optionally :S, the outer grid's stretching bound in (1, 1.25]",
                                   spec, why));
@@ -207,7 +208,8 @@ GridSetting parse_grid_setting(const std::string& spec) {
   if (colon == std::string::npos) throw bad("no ':'");
   GridSetting g;
   g.family = spec.substr(0, colon);
-  if (g.family != "paper" && g.family != "fitted") throw bad("unknown family '" + g.family + "'");
+  if (g.family != "paper" && g.family != "fitted" && g.family != "retracted")
+    throw bad("unknown family '" + g.family + "'");
   const std::size_t second = spec.find(':', colon + 1);
   const std::string number = spec.substr(colon + 1, second == std::string::npos ? std::string::npos
                                                                                 : second - colon - 1);
@@ -260,6 +262,7 @@ Params grid_case(const GridSetting& g) {
   p.flag.initial.amplitude = 0.01;
   p.fluid.ns.max_stretch = g.max_stretch;
   if (g.family == "fitted") validation::use_fitted_grid(p, g.h);
+  if (g.family == "retracted") validation::use_retracted_grid(p, g.h);
   return p;
 }
 

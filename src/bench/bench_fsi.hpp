@@ -10,7 +10,8 @@
 ///
 /// With `--grids` it measures grids instead of steps: every setting (`paper:H`, the paper's
 /// grid family at spacing H with Peskin's kernel and ds/h = 0.66, or `fitted:H`, the
-/// fitted block with the quadratic B-spline and ds = h) spins up and measures its own
+/// fitted block with the quadratic B-spline and ds = h, or `retracted:H`, that with the flag's
+/// points held back from its edges as in the fitted example) spins up and measures its own
 /// window, and the work–precision table puts each setting's cost beside its error against
 /// the Richardson value in h (the grid error is what limits a coupled run's accuracy).
 
@@ -34,14 +35,14 @@ struct FsiBenchOptions {
   /// > 1: one more window at the last CFL with coupling.max_iterations = this (the
   /// structure–force iteration), for its cost and its effect side by side.
   int iterations = 0;
-  /// Grid settings ("paper:H" or "fitted:H"); when given, the CFL list's first value is
+  /// Grid settings ("paper:H", "fitted:H" or "retracted:H"); when given, the CFL list's first value is
   /// every setting's step and the CFL windows are not run.
   std::vector<std::string> grids;
 };
 
 /// One grid setting of `bench fsi --grids`.
 struct GridSetting {
-  std::string family; ///< "paper" or "fitted"
+  std::string family; ///< "paper", "fitted" or "retracted"
   double h = 0;
   double max_stretch = NavierStokesParams{}.max_stretch; ///< fluid.max_stretch of the outer grid
   /// The family with its stretching bound when that is not the default ("fitted:1.2"):
@@ -49,7 +50,7 @@ struct GridSetting {
   std::string label() const;
 };
 
-/// Parses "paper:H" or "fitted:H", optionally ":S" (H in [0.004, 0.1], S in (1, 1.25]);
+/// Parses "paper:H", "fitted:H" or "retracted:H", optionally ":S" (H in [0.004, 0.1], S in (1, 1.25]);
 /// InputError naming the setting and what is allowed otherwise.
 GridSetting parse_grid_setting(const std::string& spec);
 

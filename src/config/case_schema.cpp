@@ -437,9 +437,9 @@ Table<CouplingParams> coupling_table() {
                "as diverged, partial, naming the point (a healthy run stays below 0.1)"),
           real("edge_retraction", &C::edge_retraction, between(0, 4),
                "how far a flag's Lagrangian points are held back from each of its edges, in "
-               "grid spacings h (0 = the points are the beam's nodes): cancels the O(h) "
-               "reach of the smoothed sheet past its edges (docs/convergence.md \"Edge "
-               "retraction\")"),
+               "grid spacings h (0 = the points are the beam's nodes; less than one segment, "
+               "edge_retraction h < 1 / flag.n_segments): cancels the O(h) reach of the "
+               "smoothed sheet past its edges (docs/convergence.md \"Edge retraction\")"),
           real("body_spacing", &C::body_spacing, between(0.3, 2.0),
                "Lagrangian point spacing on rigid bodies, in grid spacings h"),
           real("rtol", &C::rtol, Range{.lo = 1e-14, .hi = 1, .hi_open = true},

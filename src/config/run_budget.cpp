@@ -165,6 +165,19 @@ std::vector<std::string> stability_warnings(const Params& p) {
         "wants {:g} h <= ds <= {:g} h: set flag.n_segments near {:.0f}",
         m + 1, flags[m].n_segments, ds, r, h, kDsOverHMin, kDsOverHMax, std::round(1.0 / h)));
   }
+  // Points held back by a whole segment or more leave an end segment with none: the fluid
+  // does not hold it and it can flap free (the Huang flag at ds = 0.67 h, retraction
+  // 0.75: the slip grew to 0.3).
+  const double delta = p.coupling.edge_retraction * h;
+  for (std::size_t m = 0; m < flags.size(); ++m) {
+    const double ds = 1.0 / flags[m].n_segments;
+    if (delta < ds) continue;
+    w.push_back(fmt::format(
+        "stability edge: coupling.edge_retraction h = {:g} x {:.3g} = {:.3g} is not below flag "
+        "{} segment ds = {:.3g}: its end segments carry no point and are not held by the "
+        "fluid; keep edge_retraction below ds / h = {:.3g} or use fewer segments",
+        p.coupling.edge_retraction, h, delta, m + 1, ds, ds / h));
+  }
   return w;
 }
 

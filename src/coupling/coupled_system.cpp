@@ -229,8 +229,8 @@ CoupledSystem::CoupledSystem(const Params& p, std::unique_ptr<FluidModel> fluid)
     f.integ->initialize(0.0, y0, yp0);
     f.beam->evaluate(0.0, f.integ->state().data(), f.kin);
     f.F_now.assign(nn, Vec2::Zero()), f.F_prev = f.F_now;
-    // Both edges alike: the held edge barely moves, so its retraction hardly matters
-    // (held back at the free edge only, omega and Cp move by 0.07% and 0.3%).
+    // Both edges alike: the smoothing reaches past either; the held edge barely moves,
+    // so there its retraction hardly matters.
     const double delta = coupling.edge_retraction * h;
     f.sheet = std::make_unique<SheetPoints>(f.params.n_segments, f.beam->ds(), delta, delta);
     f.update_points();

@@ -174,6 +174,11 @@ void use_fitted_grid(Params& p, double h) {
   p.flag.n_segments = std::max(4, static_cast<int>(std::lround(1.0 / h)));
 }
 
+void use_retracted_grid(Params& p, double h) {
+  use_fitted_grid(p, h);
+  p.coupling.edge_retraction = kFittedEdgeRetraction;
+}
+
 Report flag_modes_report(double h, int n_segments, double t_end) {
   struct Point {
     double k, beta;

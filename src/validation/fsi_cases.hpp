@@ -49,6 +49,10 @@ Params piezo_flag_case(double stiffness, double alpha, double beta, double omega
 /// ds = h (N = round(1 / h) for a flag of length 1). At h = 0.02 and 0.0078 this is
 /// 190 x 180 and 375 x 356 cells, as in the figure sweeps and the fitted example.
 void use_fitted_grid(Params& p, double h);
+/// The fitted setting with the flag's points held kFittedEdgeRetraction h back from its
+/// edges (coupling.edge_retraction): the fitted example's setting.
+inline constexpr double kFittedEdgeRetraction = 0.75;
+void use_retracted_grid(Params& p, double h);
 
 /// Response modes at points of the paper's figure 5 (RC column, omega0 = 0) against the
 /// modes its text names; with h = 0.02, N = 80 (coarser than the paper's) unless given.

@@ -83,7 +83,7 @@ validate_re|allowed values 100, 1000|validate cavity --re 200
 design_overflow|allowed 1e-6 <= beta <= 1e6|design --resistance 1e100 --capacitance 1e100 --length 1e-100 --speed 1e100 --omega-s 1
 sweep_out_file|it is a file|sweep $work/sweep.toml --out $work/a_file
 bench_dt_budget|allowed at most|bench structure --dt 1e-300
-bench_grids_family|expected paper:H or fitted:H|bench fsi --grids coarse:0.02
+bench_grids_family|expected paper:H, fitted:H or|bench fsi --grids coarse:0.02
 bench_grids_spacing|in [0.004, 0.1]|bench fsi --grids fitted:0.02 paper:0.5
 EOS
 
