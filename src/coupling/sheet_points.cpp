@@ -11,10 +11,12 @@ SheetPoints::SheetPoints(int n, double ds, double delta0, double delta1) : ds_(d
   if (n < 1 || !(ds > 0) || !(delta0 >= 0) || !(delta1 >= 0) || !(delta0 + delta1 < L))
     throw std::invalid_argument("sheet points: need n >= 1, ds > 0 and retractions >= 0 "
                                 "that leave part of the beam");
-  const double ds_p = (L - delta0 - delta1) / n;
+  // At the nodes the weights are the beam's own, bit for bit (n ds / n need not be ds).
+  const bool at_nodes = delta0 == 0 && delta1 == 0;
+  const double ds_p = at_nodes ? ds : (L - delta0 - delta1) / n;
   for (int k = 0; k <= n; ++k)
     weight_.push_back(k == 0 || k == n ? 0.5 * ds_p : ds_p);
-  if (delta0 == 0 && delta1 == 0) return;
+  if (at_nodes) return;
   for (int k = 0; k <= n; ++k) {
     const double u = (delta0 + k * ds_p) / ds;
     const int j = std::clamp(static_cast<int>(std::floor(u)), 0, n - 1);
