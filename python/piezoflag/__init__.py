@@ -16,13 +16,19 @@
                       set={"run.t_end": 1})      # or a dict of the case's tables
     s = piezoflag.sweep({"sweep": {...}}, out="runs/s")
 
+A CSV file that is not as written (a cell that is no number, no header, a column named
+twice, a row of too few cells) raises piezoflag.TableError, a ValueError naming the file,
+the line and the column; a torn last row (no line end: a run stopped while writing it) is
+left out. Case dicts are written as UTF-8 TOML (dumps_toml, write_toml).
+
 Needs numpy, pandas and h5py (Debian: python3-numpy python3-pandas python3-h5py). The run
 directory's files are described in docs/user-guide.md ("The run directory", "Sweeps").
 """
-from .rundir import Fields, FlagShape, Run, read_run, read_table
+from .rundir import Fields, FlagShape, Run, TableError, read_run, read_table
 from .sweepdir import Sweep, read_sweep
 from .execute import PiezoflagError, executable, run, sweep
-from .toml_writer import dumps_toml
+from .toml_writer import dumps_toml, write_toml
 
-__all__ = ["Fields", "FlagShape", "Run", "read_run", "read_table", "Sweep", "read_sweep",
-           "PiezoflagError", "executable", "run", "sweep", "dumps_toml"]
+__all__ = ["Fields", "FlagShape", "Run", "TableError", "read_run", "read_table", "Sweep",
+           "read_sweep", "PiezoflagError", "executable", "run", "sweep", "dumps_toml",
+           "write_toml"]

@@ -6,7 +6,7 @@ import tempfile
 
 from .rundir import Run
 from .sweepdir import Sweep
-from .toml_writer import dumps_toml
+from .toml_writer import write_toml
 
 _REPO_BUILD = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
                                             "..", "..", "build", "piezoflag"))
@@ -49,10 +49,7 @@ def _case_file(case, tmp, name, rebase_key=None):
         if isinstance(sec.get("base"), (str, os.PathLike)):
             sec["base"] = os.path.abspath(os.fspath(sec["base"]))
             case = {**case, "sweep": sec}
-    path = os.path.join(tmp, name)
-    with open(path, "w") as fh:
-        fh.write(dumps_toml(case))
-    return path
+    return write_toml(os.path.join(tmp, name), case)  # UTF-8, whatever the locale
 
 
 def _call(cmd, check, make_result):

@@ -1,7 +1,9 @@
 """A `piezoflag run` directory: time series, summary, analysis, fields, flag shapes."""
+import csv
 import io
 import json
 import os
+import re
 from collections import namedtuple
 
 # A run still going holds an HDF5 lock on fields.h5: read it without taking one (the
@@ -22,20 +24,198 @@ FlagShape.__doc__ = ("Flag number `flag` at snapshot k: time t, arc length s, th
                      "x, y, v, curvature (N + 1 each) and the tension per segment (N).")
 
 
-def read_table(path, comment=None):
+# Cells read as NaN (empty, and the spellings of NaN that C and C++ print); every other
+# cell of a number column must parse as a number.
+NA_CELLS = ("", "nan", "NaN", "NAN", "-nan", "-NaN", "+nan")
+_NUMBER_NAME = re.compile(r"^\s*[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\s*$")
+
+
+class TableError(ValueError):
+    """A CSV file the reader refuses: `path`, `line` (1-based line of the file, or None),
+    `column` (the column's name, or None) and `column_number` (1-based, or None). The
+    message reads "PATH:LINE: ..." and names the column."""
+
+    def __init__(self, path, line, what, column=None, column_number=None):
+        self.path, self.line = os.fspath(path), line
+        self.column, self.column_number = column, column_number
+        super().__init__(f"{self.path}:{line}: {what}" if line else f"{self.path}: {what}")
+
+
+def _cell(text):
+    return repr(text if len(text) <= 40 else text[:37] + "...")
+
+
+def _is_number(text):
+    if text in NA_CELLS:
+        return True
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return "_" not in text  # float() takes 1_000; C++'s reader does not
+
+
+def _check_header(path, line, names):
+    if not names:
+        raise TableError(path, line, "no header: the first line is blank, not the names "
+                                     "of the columns")
+    seen = {}
+    for j, name in enumerate(names, 1):
+        if not name.strip():
+            raise TableError(path, line, f"column {j} of the header has no name", "", j)
+        if _NUMBER_NAME.match(name):
+            raise TableError(path, line, f"no header: the first line is not the names of "
+                                         f"the columns (column {j} is the number "
+                                         f"{_cell(name)})", name, j)
+        if name in seen:
+            raise TableError(path, line, f"column {j} ({name}) is named twice in the header: "
+                                         f"column {seen[name]} has the name too", name, j)
+        seen[name] = j
+
+
+def _read_csv(path, comment=None, text=None, free=(), drop_torn=True, layout=None):
+    """`path` as a DataFrame, checked: a header of distinct names on the first line (after
+    any comment lines), as many cells in every row as in the header, a number (or an empty
+    cell, NaN) in every cell of a number column. Raises TableError naming the file, the
+    line and the column.
+
+    text: the columns kept as text (str, "" for empty), every other is a number column
+    except those in `free` (pandas' own reading); text=None: the columns without a single
+    number in them are text columns (a table like work_precision.csv's `method`).
+    drop_torn: a last line without its line end (the row a run was writing when it was
+    stopped) is left out and described in the frame's attrs["torn_row"].
+    layout(names) -> (text, free), called with the header (raises on a wrong one)."""
+    path = os.fspath(path)
+    with open(path, newline="", encoding="utf-8", errors="replace") as fh:
+        raw = fh.read()
+    if not raw.strip():
+        raise TableError(path, 1, "empty file, no header")
+    torn = None
+    if drop_torn and not raw.endswith("\n") and "\n" in raw:
+        cut = raw.rindex("\n") + 1
+        torn = (f"{path}: dropped the torn last row ({path}:{raw.count(chr(10)) + 1}: no "
+                f"line end; the run was stopped while writing it)")
+        raw = raw[:cut]
+    if comment:  # blanked, not removed, so that line numbers stay those of the file
+        raw = re.sub(f"(?m)^{re.escape(comment)}[^\r\n]*", "", raw)
+
+    names, lines = _rows(path, raw, comment)
+    if layout is not None:
+        text, free = layout(names)
+
+    try:
+        frame = pd.read_csv(io.StringIO(raw), float_precision="round_trip",
+                            keep_default_na=False, na_values=list(NA_CELLS),
+                            converters={c: str for c in (text or ()) if c in names})
+    except (pd.errors.ParserError, pd.errors.EmptyDataError) as e:
+        raise TableError(path, None, str(e).strip()) from None
+    if len(frame) != len(lines) or list(frame.columns) != names:
+        raise TableError(path, None, f"read {len(frame)} rows, expected {len(lines)}")
+
+    bad = [c for c in names if c not in free and (text is None or c not in text)
+           and (not pd.api.types.is_numeric_dtype(frame[c])
+                or pd.api.types.is_bool_dtype(frame[c]))]
+    if bad:
+        cells = _column_cells(raw, names, bad, comment)
+        for c in bad:
+            j = names.index(c)
+            values = cells[c]
+            numbers = [_is_number(v) for v in values]
+            if text is None and not any(numbers[k] and values[k] not in NA_CELLS
+                                        for k in range(len(values))):
+                continue  # a text column
+            for k, ok in enumerate(numbers):
+                if not ok:
+                    raise TableError(path, int(lines[k]), f"column {j + 1} ({c}): "
+                                                     f"{_cell(values[k])} is not a number",
+                                     c, j + 1)
+            frame[c] = np.array([np.nan if v in NA_CELLS else float(v) for v in values])
+    if torn:
+        frame.attrs["torn_row"] = torn
+    return frame
+
+
+def _row_length(path, line, n, names, header_line):
+    """Raises TableError for a row of n cells when the header has len(names)."""
+    if n < len(names):
+        raise TableError(path, line, f"{n} cells, the header (line {header_line}) has "
+                                     f"{len(names)}: no cell for column {n + 1} "
+                                     f"({names[n]})", names[n], n + 1)
+    if n > len(names):
+        raise TableError(path, line, f"{n} cells, the header (line {header_line}) has "
+                                     f"{len(names)}: column {len(names) + 1} has no name",
+                         None, len(names) + 1)
+
+
+def _rows(path, raw, comment):
+    """The header's names and the line numbers of the data rows of `raw` (blank lines are
+    no rows; with `comment`, the comment lines are blank here and may precede the header).
+    Checks the header and the number of cells in every row."""
+    if '"' not in raw:  # no quoted cells (timeseries.csv): a row is a line, cells by commas
+        physical = raw.split("\n")
+        if physical[-1] == "":
+            physical.pop()
+        blank = np.array([ln == "" or ln == "\r" for ln in physical], dtype=bool)
+        if comment and blank.all():
+            raise TableError(path, None, "no header (only comment lines)")
+        h = int(np.argmin(blank)) if comment else 0
+        names = physical[h].rstrip("\r").split(",") if not blank[h] else []
+        _check_header(path, h + 1, names)
+        commas = np.array([ln.count(",") for ln in physical], dtype=np.int64)
+        data = ~blank
+        data[:h + 1] = False
+        wrong = np.nonzero(data & (commas != len(names) - 1))[0]
+        if len(wrong):
+            k = int(wrong[0])
+            _row_length(path, k + 1, int(commas[k]) + 1, names, h + 1)
+        return names, np.nonzero(data)[0] + 1
+
+    names, header_line, lines, prev = None, None, [], 0
+    reader = csv.reader(io.StringIO(raw))
+    try:
+        for row in reader:
+            line, prev = prev + 1, reader.line_num
+            if names is None:
+                if not row and comment:
+                    continue  # a comment line (or a blank one) before the header
+                _check_header(path, line, row)
+                names, header_line = row, line
+            elif row:  # not a blank line
+                _row_length(path, line, len(row), names, header_line)
+                lines.append(line)
+    except csv.Error as e:
+        raise TableError(path, reader.line_num, str(e)) from None
+    if names is None:
+        raise TableError(path, None, "no header (only comment lines)")
+    return names, np.array(lines, dtype=np.int64)
+
+
+def _column_cells(raw, names, columns, comment):
+    """The cells (str) of `columns` in the data rows, as _read_csv counted them."""
+    idx = {c: names.index(c) for c in columns}
+    out = {c: [] for c in columns}
+    header = False
+    for row in csv.reader(io.StringIO(raw)):
+        if not header:
+            header = bool(row) or not comment
+            continue
+        if row:
+            for c, j in idx.items():
+                out[c].append(row[j])
+    return out
+
+
+def read_table(path, comment=None, text=None):
     """A CSV with a header row as a DataFrame (one column per name; empty cells NaN).
 
-    A last line without its newline (a run writing it just now) is left out; with
-    `comment="#"`, lines starting with # are too (reference tables)."""
-    with open(path, newline="") as fh:
-        text = fh.read()
-    if not text.strip():
-        raise ValueError(f"{path} is empty")
-    if not text.endswith("\n") and "\n" in text:
-        text = text[:text.rindex("\n") + 1]
-    if comment:
-        text = "".join(ln for ln in text.splitlines(True) if not ln.startswith(comment))
-    return pd.read_csv(io.StringIO(text), float_precision="round_trip")
+    Checked (a TableError, a ValueError, names the file, the line and the column): the
+    first line is a header of distinct column names; every row has as many cells as the
+    header; every cell of a number column is a number or empty. text: the names of the
+    text columns (every other column is a number column); text=None: a column none of
+    whose cells is a number is text. A last line without its newline (the row a run was
+    writing when it stopped) is left out and described in `frame.attrs["torn_row"]`;
+    with `comment="#"`, lines starting with # are too (reference tables)."""
+    return _read_csv(path, comment, text)
 
 
 class Fields:
@@ -99,6 +279,8 @@ class Run:
     lines       {name: DataFrame} of line_<name>.csv
     fields()    fields.h5 (a Fields; close it)     shape(k, flag), shape_at(t, flag),
     n_flags, bodies, snapshot_times
+    Every column of the CSV files is a number column: a bad cell, header or row raises
+    TableError (see read_table); a torn last row of timeseries.csv is left out.
     """
 
     def __init__(self, path):
@@ -131,12 +313,12 @@ class Run:
     def _json(self, name, required):
         if not required and not self.has(name):
             return None
-        with open(self._need(name)) as fh:
+        with open(self._need(name), encoding="utf-8") as fh:
             return json.load(fh)
 
     @property
     def timeseries(self):
-        return self._cached("ts", lambda: read_table(self._need("timeseries.csv")))
+        return self._cached("ts", lambda: read_table(self._need("timeseries.csv"), text=()))
 
     @property
     def summary(self):
@@ -151,7 +333,7 @@ class Run:
         return self._cached("analysis", lambda: self._json("analysis.json", False))
 
     def _opt_table(self, name):
-        return read_table(self.path(name)) if self.has(name) else None
+        return read_table(self.path(name), text=()) if self.has(name) else None
 
     @property
     def local(self):
@@ -176,7 +358,7 @@ class Run:
             out = {}
             for n in sorted(os.listdir(self.dir)):
                 if n.startswith("line_") and n.endswith(".csv"):
-                    out[n[5:-4]] = read_table(self.path(n))
+                    out[n[5:-4]] = read_table(self.path(n), text=())
             return out
         return self._cached("lines", load)
 

@@ -1,13 +1,36 @@
 """A `piezoflag sweep` directory: sweep.csv, cases.csv and one case_NNNN/ run per case."""
-import io
 import os
 
-import pandas as pd
-
-from .rundir import Run
+from .rundir import Run, TableError, _read_csv
 
 # Text columns of sweep.csv: an empty cell stays "" (every other empty cell is NaN).
 TEXT_COLUMNS = ("status", "mode")
+
+
+def _sweep_layout(path):
+    """sweep.csv's header: case, the varied keys, status, the results. The text columns
+    are TEXT_COLUMNS, the varied keys are read as they come; case and the results are
+    numbers."""
+    def layout(names):
+        for col in ("case", "status"):
+            if col not in names:
+                raise TableError(path, 1, f"column '{col}' is missing "
+                                          f"(header: {','.join(names)})", col)
+        if names[0] != "case":
+            raise TableError(path, 1, f"the first column must be 'case', got '{names[0]}'",
+                             names[0], 1)
+        return tuple(c for c in TEXT_COLUMNS if c in names), names[1:names.index("status")]
+    return layout
+
+
+def _cases_layout(path):
+    """cases.csv's header: case (a number), then the varied keys (read as they come)."""
+    def layout(names):
+        if names[0] != "case":
+            raise TableError(path, 1, f"the first column must be 'case', got '{names[0]}'",
+                             names[0], 1)
+        return (), names[1:]
+    return layout
 
 
 class Sweep:
@@ -17,6 +40,9 @@ class Sweep:
             status, then the results (omega, amplitude, ..., cp, mode, dmdK_..., wall_time)
     varied  the varied keys (the columns between `case` and `status`)
     cases   cases.csv (DataFrame, or None when not there)
+    A bad cell (not a number in case or a result column), a missing or wrong header, a
+    column named twice or a row of too few or too many cells raises TableError (a
+    ValueError) naming the file, the line and the column.
     case_dir(i), run(i)   case i's directory and its Run; runs() yields (row, Run)
     """
 
@@ -26,29 +52,16 @@ class Sweep:
         if not os.path.isfile(csv_path):
             raise FileNotFoundError(f"{csv_path} not found (make it with `piezoflag sweep "
                                     f"SWEEP.toml --out {self.dir}`)")
-        with open(csv_path, newline="") as fh:
-            text = fh.read()
-        header = text.split("\n", 1)[0].strip()
-        if not header:
-            raise ValueError(f"{csv_path} is empty")
-        names = pd.read_csv(io.StringIO(header + "\n"), nrows=0).columns
-        for col in ("case", "status"):
-            if col not in names:
-                raise ValueError(f"{csv_path}: column '{col}' is missing "
-                                 f"(header: {','.join(names)})")
-        if names[0] != "case":
-            raise ValueError(f"{csv_path}: the first column must be 'case', got '{names[0]}'")
-        try:
-            self.table = pd.read_csv(io.StringIO(text), float_precision="round_trip",
-                                     converters={c: str for c in TEXT_COLUMNS if c in names})
-        except pd.errors.ParserError as e:
-            raise ValueError(f"{csv_path}: {e}") from None
+        # Written whole (atomically) by `piezoflag sweep`: no torn rows, every row is read
+        # and checked. The varied keys' cells are read as pandas reads them (numbers, text).
+        self.table = _read_csv(csv_path, drop_torn=False, layout=_sweep_layout(csv_path))
         if len(self.table) == 0:
-            raise ValueError(f"{csv_path} has no cases")
+            raise TableError(csv_path, None, "no cases (a header and no rows)")
         self.csv_path = csv_path
-        self.varied = list(names[1:list(names).index("status")])
+        names = list(self.table.columns)
+        self.varied = names[1:names.index("status")]
         cases_path = os.path.join(self.dir, "cases.csv")
-        self.cases = (pd.read_csv(cases_path, float_precision="round_trip")
+        self.cases = (_read_csv(cases_path, drop_torn=False, layout=_cases_layout(cases_path))
                       if os.path.isfile(cases_path) else None)
         n = len(self.cases) if self.cases is not None else len(self.table)
         self._digits = max(4, len(str(max(n - 1, 0))))
