@@ -184,6 +184,7 @@ add_library(piezoflag_io
   src/output/fields_h5.cpp
   src/output/line_probe_csv.cpp
   src/output/run_reader.cpp
+  src/output/regular_file.cpp
   src/output/run_lock.cpp
   src/output/run_analysis.cpp)
 target_include_directories(piezoflag_io PUBLIC

@@ -818,6 +818,12 @@ void NavierStokes::restore_state(const FlowState& s) {
   take("bnd_u_bottom", bnd_.u_bottom), take("bnd_u_top", bnd_.u_top);
   std::vector<double> sc(7);
   take("scalars", sc);
+  // The step and its count: a state written by a run has dt > 0 and a whole step count.
+  if (!(sc[1] > 0 && sc[2] >= 0 && sc[4] >= 0 && sc[4] <= 9007199254740992.0 &&
+        sc[4] == std::floor(sc[4])))
+    throw std::invalid_argument(fmt::format(
+        "flow state: 'scalars' has dt = {}, previous dt = {}, step count = {}: not a run's",
+        sc[1], sc[2], sc[4]));
   t_ = sc[0], dt_ = sc[1], dt_prev_ = sc[2], rate_ = sc[3];
   steps_ = static_cast<long>(sc[4]);
   diag_.cfl = sc[5], diag_.max_change = sc[6];

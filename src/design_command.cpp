@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <stdexcept>
 #include <tuple>
@@ -194,10 +195,22 @@ nlohmann::json design_json(const DesignAnswer& a) {
     j["length_m"] = c.length;
     j["speed_m_s"] = c.speed;
     j["time_scale_s"] = c.time_scale();
-    j["inductance_H"] = analysis::inductance_for(d.omega0_opt, c);
     // a larger omega0 is a smaller inductance: the band's ends swap
-    j["inductance_min_H"] = analysis::inductance_for(d.band.omega0_max, c);
-    j["inductance_max_H"] = analysis::inductance_for(d.band.omega0_min, c);
+    const std::pair<const char*, double> inductances[] = {
+        {"inductance_H", d.omega0_opt},
+        {"inductance_min_H", d.band.omega0_max},
+        {"inductance_max_H", d.band.omega0_min}};
+    for (const auto& [key, omega0] : inductances) {
+      const double henry = omega0 > 0 && std::isfinite(omega0)
+                               ? analysis::inductance_for(omega0, c)
+                               : std::numeric_limits<double>::quiet_NaN();
+      // No null in the answer: an inductance that is not a number is left out, and said.
+      if (std::isfinite(henry))
+        j[key] = henry;
+      else
+        j["notes"].push_back(fmt::format("{} left out: omega0 = {} gives no finite inductance",
+                                         key, omega0));
+    }
   }
   return j;
 }

@@ -17,6 +17,7 @@ using namespace piezoflag::validation;
 
 namespace {
 void check_report(const Report& rep) {
+  REQUIRE_MESSAGE(!rep.rows.empty(), "the report has no rows: nothing was checked");
   for (const Row& r : rep.rows) {
     CAPTURE(r.quantity);
     CAPTURE(r.measured);

@@ -137,14 +137,15 @@ GridSnapshot make_grid_snapshot(const std::vector<double>& xc, const std::vector
   return g;
 }
 
-/// Full-file check with Python's XML parser where Debian's python3 is present (CI): the
-/// .xmf is well-formed XML with one Uniform grid per snapshot inside a Temporal collection.
-/// Returns true when skipped (no python3).
+/// Full-file check with Python's XML parser (Debian's python3, which the set-up installs):
+/// the .xmf is well-formed XML with one Uniform grid per snapshot inside a Temporal
+/// collection. False, with a message, when there is no python3 to check with: a check
+/// that did not run does not pass.
 bool python_parses_xmf(const fs::path& xmf, std::size_t want_grids) {
   const fs::path python = "/usr/bin/python3";
   if (!fs::exists(python)) {
-    MESSAGE("no /usr/bin/python3: skipping the XML parser check of " << xmf.string());
-    return true;
+    MESSAGE("no /usr/bin/python3: the XML parser check of " << xmf.string() << " cannot run");
+    return false;
   }
   const std::string script = "import sys, xml.etree.ElementTree as E\n"
                              "r = E.parse(sys.argv[1]).getroot()\n"

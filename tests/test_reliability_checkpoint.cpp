@@ -18,6 +18,7 @@
 #include "output/checkpoint_h5.hpp"
 #include "piezoflag/errors.hpp"
 #include "test_helpers.hpp"
+#include "test_scenes.hpp"
 
 using namespace piezoflag;
 using piezoflag::testing::check_contains;
@@ -27,37 +28,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// A coupled case small enough for a unit test (30 fluid steps, well under a second): a
-/// flag on an 80 x 50 grid, checkpoints every 0.1.
-const char* kTinyCase = R"(
-[run]
-t_end = 0.4
-sample_dt = 0.01
-[flag]
-n_segments = 16
-stiffness = 0.25
-[flag.initial]
-shape = "loaded"
-amplitude = 0.1
-[circuit]
-alpha = 0.9
-beta = 0.3
-[fluid]
-model = "navier_stokes"
-re = 100
-[fluid.x]
-range = [-1.5, 3]
-cells = 80
-uniform = [-0.5, 1.8]
-spacing = 0.05
-[fluid.y]
-range = [-1.5, 1.5]
-cells = 50
-uniform = [-0.8, 0.8]
-spacing = 0.05
-[coupling]
-checkpoint_dt = 0.1
-)";
+using piezoflag::testing::kTinyFlagCase;
 
 /// The message of the InputError that `f` throws ("" and a failed check if none).
 template <class F> std::string input_error_of(F&& f) {
@@ -72,7 +43,7 @@ template <class F> std::string input_error_of(F&& f) {
 
 /// A run of the tiny case stopped at its checkpoint after t = 0.2 (exit 3).
 void stopped_run(const fs::path& dir) {
-  const Params p = parse_case(kTinyCase, "tiny.toml");
+  const Params p = parse_case(kTinyFlagCase, "tiny.toml");
   REQUIRE(run_fsi_case(p, dir, false, 0.2) == 3);
   REQUIRE(fs::exists(dir / "checkpoint.h5"));
 }
@@ -151,7 +122,7 @@ TEST_SUITE("reliability_checkpoint" * piezoflag::testing::unit) {
     const fs::path dir = tmp.path / "run";
     stopped_run(dir);
     const BoundCheckpoint b = read_bound_checkpoint(dir / "checkpoint.h5");
-    const Params p = parse_case(kTinyCase, "tiny.toml");
+    const Params p = parse_case(kTinyFlagCase, "tiny.toml");
     CHECK(b.binding.case_hash == case_hash(p));
     CHECK(b.binding.case_text == read_text(dir / "config.toml"));
     CHECK(b.checkpoint.t >= 0.2);
@@ -241,7 +212,7 @@ TEST_SUITE("branch" * piezoflag::testing::unit) {
     stopped_run(src);
     const double t_switch = read_bound_checkpoint(src / "checkpoint.h5").checkpoint.t;
     const fs::path whole = tmp.path / "whole";
-    REQUIRE(run_fsi_case(parse_case(kTinyCase, "tiny.toml"), whole, false) == 0);
+    REQUIRE(run_fsi_case(parse_case(kTinyFlagCase, "tiny.toml"), whole, false) == 0);
 
     // Same case: the branch's state transfer must reproduce the uninterrupted run.
     const fs::path same = tmp.path / "same";

@@ -1,5 +1,7 @@
 #include "bench/bench_fsi.hpp"
 
+#include "config/run_budget.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -240,6 +242,7 @@ namespace {
 Checkpoint spin_up(Params& p, double spinup) {
   p.run.t_end = 2 * spinup; // never reached: the run stops at its first checkpoint
   p.coupling.checkpoint_dt = spinup;
+  check_run_budget(p); // a spin-up of 1e12 is refused with the step budget's numbers
   Checkpoint ck;
   bool have = false;
   FsiSink sink;

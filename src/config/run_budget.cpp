@@ -3,6 +3,8 @@
 
 #include "config/run_budget.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -86,11 +88,39 @@ RunEstimate estimate_run(const Params& p) {
                            : 2;
     e.grid_snapshots = std::min(e.grid_snapshots, e.snapshots);
   }
-  e.output_bytes = e.rows * e.columns * kCsvBytesPerValue +
+  // Line probes: one row of (x, y, u, v, p) per point, written once at t_end.
+  double probe_values = 0;
+  if (fluid)
+    for (const LineProbeParams& l : p.fluid.ns.lines)
+      probe_values += 5.0 * l.n;
+  e.output_bytes = probe_values * kCsvBytesPerValue + e.rows * e.columns * kCsvBytesPerValue +
                    e.snapshots * beam_nodes * kBeamValuesPerNode * 8 +
                    e.grid_snapshots * e.grid_cells * kGridValuesPerCell * 8;
   return e;
 }
+
+namespace {
+
+/// The machine's memory in bytes (0 when it cannot be said).
+double physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), size = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? double(pages) * double(size) : 0.0;
+}
+
+/// A grid that cannot fit this machine's memory is refused before anything is allocated:
+/// it would pass every other check and die of bad_alloc at its first array.
+void check_memory(const Params& p, const RunEstimate& e) {
+  const double need = e.grid_cells * kGridBytesPerCell, have = physical_memory_bytes();
+  if (have <= 0 || need <= have) return;
+  throw InputError(fmt::format(
+      "the fluid grid fluid.x.cells x fluid.y.cells = {} x {} = {:.3g} cells needs about {:.3g} "
+      "GB of memory ({:g} bytes per cell), more than this machine's {:.3g} GB: use fewer cells "
+      "(at most about {:.3g})",
+      p.fluid.ns.x.cells, p.fluid.ns.y.cells, e.grid_cells, need / 1e9, kGridBytesPerCell,
+      have / 1e9, have / kGridBytesPerCell));
+}
+
+} // namespace
 
 void check_run_budget(const Params& p) {
   const RunEstimate e = estimate_run(p);
@@ -112,6 +142,7 @@ void check_run_budget(const Params& p) {
         "samples would repeat one state; allowed solver.dt <= min(run.sample_dt, run.t_end)",
         p.solver.dt, p.run.sample_dt <= p.run.t_end ? "run.sample_dt" : "run.t_end",
         std::min(p.run.sample_dt, p.run.t_end)));
+  check_memory(p, e);
   const double limit = p.run.max_output_gb * 1e9;
   if (e.output_bytes > limit)
     throw InputError(fmt::format(

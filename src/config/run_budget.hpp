@@ -31,7 +31,12 @@ struct RunEstimate {
 
 RunEstimate estimate_run(const Params& p);
 
+/// The memory a flow run takes per grid cell, measured (docs/reliability.md "Budgets"):
+/// the fields, the operators' and the solvers' factors.
+constexpr double kGridBytesPerCell = 250;
+
 /// Throws InputError when the case's estimate exceeds run.max_steps or run.max_output_gb,
+/// when its grid needs more memory than the machine has (kGridBytesPerCell per cell),
 /// or when a fixed_step structure run's solver.dt is above run.sample_dt or run.t_end (its
 /// samples would repeat one state); the message names the keys and the numbers.
 void check_run_budget(const Params& p);

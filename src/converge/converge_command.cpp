@@ -52,12 +52,35 @@ bool is_count_key(const std::string& key) {
   return key.ends_with("n_segments") || key.ends_with("cells") || key.ends_with("max_iterations");
 }
 
+/// The last names of the keys a refinement study may vary: resolutions (counts,
+/// spacings, steps) and tolerances. An order and a GCI mean nothing for a physical
+/// parameter (circuit.beta, flag.stiffness): the answer changes with it, it does not
+/// converge.
+constexpr const char* kResolutionKeys[] = {"n_segments", "cells",   "spacing",  "rtol",
+                                           "atol",       "dt",      "cfl",      "max_step",
+                                           "max_iterations", "iteration_tol"};
+
+void check_resolution_key(const std::string& key) {
+  const std::string last = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
+  for (const char* k : kResolutionKeys)
+    if (last == k) return;
+  std::string allowed;
+  for (const char* k : kResolutionKeys)
+    allowed += (allowed.empty() ? "" : ", ") + std::string(k);
+  throw InputError(fmt::format(
+      "--vary {}: not a resolution or tolerance key; converge estimates the error of a "
+      "discretization, which a physical parameter does not have (use piezoflag sweep to "
+      "vary it). Allowed keys end in: {}",
+      key, allowed));
+}
+
 std::vector<Level> vary_levels(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
     throw InputError(
         fmt::format("--vary '{}': expected KEY=v1,v2,v3 (three or more numbers)", text));
   const std::string key = text.substr(0, eq);
+  check_resolution_key(key);
   std::vector<Level> levels;
   std::string rest = text.substr(eq + 1);
   std::size_t start = 0;

@@ -16,6 +16,11 @@ struct Checkpoint {
   std::map<std::string, std::vector<double>> arrays;
   /// The array `name`; std::runtime_error naming it if absent or not of size n (n < 0: any).
   const std::vector<double>& at(const std::string& name, long n = -1) const;
+  /// at(name, n), each value checked to be a whole number in [lo, hi] (counts, indices,
+  /// modes: a value outside would be undefined as an integer); std::runtime_error naming
+  /// the array and the index otherwise.
+  const std::vector<double>& whole_numbers(const std::string& name, long n, double lo,
+                                           double hi) const;
 };
 
 } // namespace piezoflag

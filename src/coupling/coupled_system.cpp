@@ -71,6 +71,9 @@ std::vector<double> stats_values(const SolverStats& s) {
           double(s.nonlinear_iters), double(s.nonlinear_conv_fails), double(s.error_test_fails)};
 }
 
+/// The largest count a checkpoint may hold (2^53: every whole number up to it is a double).
+constexpr double kMaxCount = 9007199254740992.0;
+
 SolverStats stats_from(const std::vector<double>& v) {
   SolverStats s;
   s.steps = long(v[0]), s.residual_evals = long(v[1]), s.jacobian_evals = long(v[2]);
@@ -504,17 +507,23 @@ void CoupledSystem::restore(const Checkpoint& c) {
   for (const auto& [key, values] : c.arrays)
     if (key.rfind("flow/", 0) == 0) fs[key.substr(5)] = values;
   fluid_->restore_state(fs);
+  // The flow's own clock and the checkpoint's: one state at one time.
+  if (!(std::abs(fluid_->time() - c.t) <= 1e-9 * std::max(1.0, std::abs(c.t))))
+    throw std::runtime_error(fmt::format("checkpoint: its time t = {:.12g} is not its flow's "
+                                         "(t = {:.12g})",
+                                         c.t, fluid_->time()));
   for (std::size_t m = 0; m < flags_.size(); ++m) {
     Flag& f = flags_[m];
     const std::string pre = fmt::format("flag{}/", m);
     const long n = f.beam->layout().size, nn = 2 * (f.params.n_segments + 1);
     const std::vector<double>& w = c.at(pre + "works", 3);
     if (f.beam->n_roots() > 0) {
-      const std::vector<double>& m = c.at(pre + "bridge_modes", f.beam->bridge_modes().size());
+      const std::vector<double>& m =
+          c.whole_numbers(pre + "bridge_modes", f.beam->bridge_modes().size(), -1, 1);
       f.beam->set_bridge_modes(std::vector<int>(m.begin(), m.end()));
     }
     f.integ->restart(c.t, c.at(pre + "y", n), c.at(pre + "yp", n), w[0], w[1], w[2],
-                     stats_from(c.at(pre + "stats", 6)));
+                     stats_from(c.whole_numbers(pre + "stats", 6, 0, kMaxCount)));
     f.F_now = unflatten(c.at(pre + "F_now", nn)), f.F_prev = unflatten(c.at(pre + "F_prev", nn));
     f.dt_prev = c.at(pre + "dt_prev", 1)[0];
     f.forcing->restore(pre, c.arrays);
@@ -525,9 +534,15 @@ void CoupledSystem::restore(const Checkpoint& c) {
   for (std::size_t k = 0; k < bodies_.size(); ++k)
     bodies_[k].forcing->restore(fmt::format("body{}/", k), c.arrays);
   const std::vector<double>& d = c.at("coupling", 5);
+  if (!(d[0] >= 0 && d[0] <= kMaxCount && d[0] == std::floor(d[0])))
+    throw std::runtime_error(fmt::format("checkpoint: 'coupling'[0] = {} is not a step count", d[0]));
   cost_.fluid_steps = long(d[0]), slip_ = d[1], cost_.fluid_seconds = d[2];
   cost_.structure_seconds = d[3], cost_.forcing_seconds = d[4];
   const std::vector<double>& it = c.at("iterations", 4);
+  for (int k : {0, 1})
+    if (!(it[k] >= 0 && it[k] <= kMaxCount && it[k] == std::floor(it[k])))
+      throw std::runtime_error(
+          fmt::format("checkpoint: 'iterations'[{}] = {} is not a count", k, it[k]));
   cost_.passes = long(it[0]), cost_.unconverged_steps = long(it[1]);
   cost_.max_iteration_residual = it[2], aitken_factor_ = it[3];
 }

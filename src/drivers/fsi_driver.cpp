@@ -68,10 +68,22 @@ struct CoupledSchedule {
     c.arrays["schedule"] = {double(samples.index()), double(fields.index()),
                             double(checkpoints.index())};
   }
+  /// The indices a checkpoint at `c.t` holds; std::runtime_error naming the one that is
+  /// not the next due index after c.t (a NaN or a huge negative one would make the run
+  /// loop through every due time up to it).
   void restore(const Checkpoint& c) {
     const std::vector<double>& k = c.at("schedule", 3);
-    samples.set_index(long(k[0])), fields.set_index(long(k[1]));
-    checkpoints.set_index(long(k[2]));
+    const char* names[] = {"sample", "field", "checkpoint"};
+    OutputSchedule* all[] = {&samples, &fields, &checkpoints};
+    for (std::size_t i = 0; i < 3; ++i) {
+      const long want = all[i]->index_after(c.t);
+      if (!(std::abs(k[i] - double(want)) <= 1))
+        throw std::runtime_error(fmt::format(
+            "checkpoint: its {} schedule index {} is not the one a run at t = {:.6g} holds "
+            "({}, +-1)",
+            names[i], k[i], c.t, want));
+      all[i]->set_index(long(k[i]));
+    }
   }
 };
 
@@ -89,10 +101,7 @@ public:
     const double t_end = p_.run.t_end;
     ProgressReporter prog(progress, t_end, t_start);
     try {
-      if (control && control->resume)
-        resume(*control->resume, control->prior_rows);
-      else
-        emit(true, true);
+      if (!(control && control->resume)) emit(true, true);
       while (system_.time() < t_end * (1 - 1e-12)) {
         try {
           system_.step();
@@ -117,6 +126,24 @@ public:
     out_.flow = system_.release_fluid();
     return std::move(out_);
   }
+
+  /// Sets the run at the checkpoint `c`. Throws (std::exception) when `c` does not fit
+  /// this case: a missing array, a size, a schedule index.
+  void resume(const Checkpoint& c) {
+    system_.restore(c);
+    schedule_.restore(c);
+  }
+  /// The rows written before the checkpoint, for the statistics over the whole run.
+  void set_prior_rows(const std::vector<std::vector<double>>& rows) {
+    out_.rows = rows;
+    out_.flag_samples.clear();
+    if (system_.flag_count() > 0)
+      for (const auto& r : out_.rows)
+        out_.flag_samples.push_back(sample_from_row(r));
+  }
+
+  /// The fluid step the run will take next (after resume: the checkpoint's).
+  double dt() const { return system_.dt(); }
 
 private:
   /// One row; the first flag's sample; the flag's (and maybe the grid's) fields.
@@ -163,15 +190,6 @@ private:
     return false;
   }
 
-  void resume(const Checkpoint& c, const std::vector<std::vector<double>>& prior_rows) {
-    out_.rows = prior_rows;
-    if (system_.flag_count() > 0)
-      for (const auto& r : out_.rows)
-        out_.flag_samples.push_back(sample_from_row(r));
-    system_.restore(c);
-    schedule_.restore(c);
-  }
-
   std::string progress_details() const {
     std::string what;
     if (system_.flag_count() > 0) what += fmt::format(", tip y {:.4f}", system_.tip(0)[1]);
@@ -195,13 +213,23 @@ void check_fsi_geometry(const Params& p) {
   validate_coupled_geometry(p, make_fluid_model(p.fluid)->grid());
 }
 
+namespace {
+/// The fluid a run steps: the case's, or the one a test passes (FsiControl::make_fluid).
+std::unique_ptr<FluidModel> fluid_of(const Params& p, const FsiControl* control) {
+  return control && control->make_fluid ? control->make_fluid(p.fluid)
+                                        : make_fluid_model(p.fluid);
+}
+} // namespace
+
 FsiOutput simulate_fsi(const Params& p, const FsiSink* sink, bool progress,
                        const FsiControl* control) {
-  std::unique_ptr<FluidModel> fluid = control && control->make_fluid
-                                          ? control->make_fluid(p.fluid)
-                                          : make_fluid_model(p.fluid);
+  std::unique_ptr<FluidModel> fluid = fluid_of(p, control);
   validate_coupled_geometry(p, fluid->grid());
   CoupledRun run(p, std::move(fluid), sink);
+  if (control && control->resume) {
+    run.resume(*control->resume);
+    run.set_prior_rows(control->prior_rows);
+  }
   return run.run(control, progress);
 }
 
@@ -230,12 +258,123 @@ void add_scene_outlines(const Params& p, output::FieldsH5& fields) {
   }
 }
 
-/// The run directory's writers around simulate_fsi, fresh or resumed at t_keep.
+/// The row time `t` of row `i` of timeseries.csv, for messages: "FILE:LINE".
+std::string where(const output::TimeSeriesTable& table, std::size_t i) {
+  return fmt::format("{}:{}", table.path().string(), table.line_of(i));
+}
+
+/// Rows of timeseries.csv with t <= t_keep, checked as records of the run a checkpoint
+/// at t_keep continues: the case's columns, finite values, times that increase with no
+/// gap longer than a sample interval and a few fluid steps (`step`), the last within that
+/// of t_keep. std::runtime_error naming the file and line otherwise.
+std::vector<std::vector<double>> checked_rows_until(const std::filesystem::path& file,
+                                                    const std::vector<std::string>& columns,
+                                                    double t_keep, double sample_dt,
+                                                    double step) {
+  const output::TimeSeriesTable table = output::TimeSeriesTable::read(file);
+  if (table.names() != columns)
+    throw std::runtime_error(fmt::format(
+        "{}: its columns are not this case's ({} columns, the case writes {}; first "
+        "difference at column {}): the file was edited or belongs to another case",
+        file.string(), table.names().size(), columns.size(), [&] {
+          std::size_t k = 0;
+          while (k < columns.size() && k < table.names().size() && columns[k] == table.names()[k])
+            ++k;
+          return k + 1;
+        }()));
+  const std::vector<double>& t = table.column("t");
+  // A row is written at the first fluid step at or after each sample time; 4 steps cover
+  // the longer steps of a flow's start.
+  const double gap = sample_dt + 4 * step + 1e-9 * std::max(1.0, t_keep);
+  const double slack = 1e-12 * std::max(1.0, t_keep);
+  std::vector<std::vector<double>> rows;
+  for (std::size_t i = 0; i < table.rows(); ++i) {
+    if (t[i] > t_keep + slack) break;
+    std::vector<double> r;
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const double v = table.column(columns[c])[i];
+      if (!std::isfinite(v))
+        throw std::runtime_error(fmt::format("{}: column '{}' is {} before the checkpoint: "
+                                             "the record is damaged",
+                                             where(table, i), columns[c], v));
+      r.push_back(v);
+    }
+    if (i == 0 && !(std::abs(t[0]) <= slack))
+      throw std::runtime_error(
+          fmt::format("{}: the first row is at t = {:.6g}, not 0", where(table, 0), t[0]));
+    if (i > 0 && !(t[i] > t[i - 1] && t[i] - t[i - 1] <= gap))
+      throw std::runtime_error(fmt::format(
+          "{}: t = {:.9g} after t = {:.9g}: {} (rows are {:g} apart, at most {:.3g})",
+          where(table, i), t[i], t[i - 1], t[i] > t[i - 1] ? "a gap in the record" : "not increasing",
+          sample_dt, gap));
+    rows.push_back(std::move(r));
+  }
+  if (rows.empty() || !(t_keep - rows.back()[0] <= gap))
+    throw std::runtime_error(fmt::format(
+        "{}: the record ends at t = {:.6g}, before the checkpoint at t = {:.6g}: the rows "
+        "the checkpoint continues are missing",
+        file.string(), rows.empty() ? 0.0 : rows.back()[0], t_keep));
+  return rows;
+}
+
+/// Everything a restart at `ckpt` needs, checked before the directory is changed: the
+/// checkpoint's time, its arrays against the case (by restoring them into `run`), the
+/// rows of timeseries.csv up to it, fields.h5's layout. InputError naming the file and
+/// what is wrong; nothing is written.
+void check_and_resume(const Params& p, const std::filesystem::path& records,
+                      const Checkpoint& ckpt, CoupledRun& run) {
+  const std::filesystem::path& dir = records;
+  const auto refuse = [&](const std::string& what) {
+    throw InputError(fmt::format("--restart {}: {}; nothing was changed", dir.string(), what));
+  };
+  if (!(ckpt.t > 0 && ckpt.t < p.run.t_end))
+    refuse(fmt::format("checkpoint time t = {} is outside (0, run.t_end = {:g})", ckpt.t,
+                       p.run.t_end));
+  try {
+    run.resume(ckpt); // first: the rows' check needs the checkpoint's fluid step
+    run.set_prior_rows(checked_rows_until(dir / "timeseries.csv", coupled_columns(p), ckpt.t,
+                                          p.run.sample_dt, run.dt()));
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // A checkpoint of another build or case, damaged records: the restart is bad input.
+    refuse(e.what());
+  }
+  try {
+    const output::FieldsH5::Layout layout = output::FieldsH5::check_reopen(dir / "fields.h5", ckpt.t);
+    const std::vector<FlagParams> flags = all_flags(p);
+    if (p.has_flag) {
+      if (layout.flag_nodes.size() != flags.size())
+        refuse(fmt::format("{} holds {} flag(s), the case has {}", (dir / "fields.h5").string(),
+                           layout.flag_nodes.size(), flags.size()));
+      for (std::size_t m = 0; m < flags.size(); ++m)
+        if (layout.flag_nodes[m] != std::size_t(flags[m].n_segments + 1))
+          refuse(fmt::format("{}: flag {} has {} nodes, the case {}",
+                             (dir / "fields.h5").string(), m + 1, layout.flag_nodes[m],
+                             flags[m].n_segments + 1));
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    refuse(e.what());
+  }
+}
+
+/// The run directory's writers around a CoupledRun, fresh or resumed at the checkpoint.
+/// A resume checks everything (check_and_resume) and calls control.on_checked before
+/// the first change to the directory.
 int write_fsi_run(const Params& p, const std::filesystem::path& dir, bool progress,
                   const FsiControl& control) {
   const bool resume = control.resume != nullptr;
   const double t_keep = resume ? control.resume->t : 0.0;
   const std::vector<std::string> columns = coupled_columns(p);
+  FsiSink sink; // its writers are set below, once the files are open
+  std::unique_ptr<FluidModel> fluid = fluid_of(p, &control);
+  validate_coupled_geometry(p, fluid->grid());
+  CoupledRun run(p, std::move(fluid), &sink);
+  if (resume)
+    check_and_resume(p, control.records.empty() ? dir : control.records, *control.resume, run);
+  if (control.on_checked) control.on_checked();
   output::TimeSeriesCsv csv =
       resume ? output::TimeSeriesCsv::resume(dir / "timeseries.csv", columns, t_keep)
              : output::TimeSeriesCsv(dir / "timeseries.csv", columns);
@@ -248,7 +387,6 @@ int write_fsi_run(const Params& p, const std::filesystem::path& dir, bool progre
   output::FieldsH5* fields = &fields_file;
   if (!resume) add_scene_outlines(p, fields_file);
   bool grid_added = fields->has_grid();
-  FsiSink sink;
   sink.on_row = [&](const std::vector<double>& r) { csv.append(r); };
   sink.on_flag_field = [&](const FieldSnapshot& f) { fields->append(f); };
   sink.on_more_flag_field = [&](std::size_t m, const FieldSnapshot& f) {
@@ -277,7 +415,7 @@ int write_fsi_run(const Params& p, const std::filesystem::path& dir, bool progre
   const std::vector<std::string> edge = stability_warnings(p);
   for (const std::string& w : edge)
     fmt::print(stderr, "piezoflag run: warning: {}\n", w);
-  const FsiOutput out = simulate_fsi(p, &sink, progress, &control);
+  const FsiOutput out = run.run(&control, progress);
   csv.flush();
   if (out.cost.unconverged_steps > 0)
     fmt::print(stderr,
@@ -309,21 +447,6 @@ int write_fsi_run(const Params& p, const std::filesystem::path& dir, bool progre
   return out.status == "complete" ? 0 : 3;
 }
 
-/// Rows of timeseries.csv with t <= t_keep.
-std::vector<std::vector<double>> rows_until(const std::filesystem::path& file, double t_keep) {
-  const output::TimeSeriesTable table = output::TimeSeriesTable::read(file);
-  const std::vector<double>& t = table.column("t");
-  std::vector<std::vector<double>> rows;
-  for (std::size_t i = 0; i < table.rows(); ++i) {
-    if (t[i] > t_keep + 1e-12 * std::max(1.0, t_keep)) break;
-    std::vector<double> r;
-    for (const std::string& name : table.names())
-      r.push_back(table.column(name)[i]);
-    rows.push_back(std::move(r));
-  }
-  return rows;
-}
-
 } // namespace
 
 int run_fsi_case(const Params& p, const std::filesystem::path& dir, bool progress,
@@ -339,18 +462,17 @@ int run_fsi_case(const Params& p, const std::filesystem::path& dir, bool progres
 }
 
 int resume_fsi_case(const Params& p, const std::filesystem::path& dir, const Checkpoint& ckpt,
-                    bool progress, double stop_at, const nlohmann::json& branch) {
+                    bool progress, double stop_at, const nlohmann::json& branch,
+                    const std::function<void()>& on_checked,
+                    const std::filesystem::path& records) {
   check_fsi_geometry(p);
   set_provenance_case(resolved_toml(p)); // begin_run_directory is not called on a resume
   FsiControl control;
   control.resume = &ckpt;
-  try {
-    control.prior_rows = rows_until(dir / "timeseries.csv", ckpt.t);
-  } catch (const std::runtime_error& e) {
-    throw InputError(fmt::format("--restart {}: {}", dir.string(), e.what()));
-  }
   control.stop_at = stop_at;
   control.branch = branch;
+  control.on_checked = on_checked;
+  control.records = records;
   return write_fsi_run(p, dir, progress, control);
 }
 

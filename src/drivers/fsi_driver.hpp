@@ -48,6 +48,14 @@ struct FsiControl {
   /// A branch's source and switch time (run_case.hpp branch_case), kept in summary.json as
   /// "branched_from" with "branched_at"; null = the run is no branch.
   nlohmann::json branch;
+  /// A resume: called once every check has passed (the checkpoint against the case, the
+  /// records it continues), before the run directory is first changed. A restart makes
+  /// its own changes (config.toml, summary.json, the old analyses) here, so that a
+  /// refused restart leaves the directory as it was.
+  std::function<void()> on_checked;
+  /// A resume: the directory whose timeseries.csv and fields.h5 the checkpoint continues
+  /// (empty: the run's own; a branch's source, which on_checked copies into the branch).
+  std::filesystem::path records;
 };
 
 /// timeseries.csv columns of a coupled case (coupled_columns).
@@ -75,9 +83,14 @@ int run_fsi_case(const Params& p, const std::filesystem::path& dir, bool progres
 /// Continues the coupled run `p` (the case of `dir`'s config.toml; t_end may have been
 /// raised) from `ckpt`: timeseries.csv and fields.h5 are cut back to the checkpoint's time
 /// and continued. The result matches an uninterrupted run. A branch (FsiControl::branch)
-/// keeps `branch` in summary.json.
+/// keeps `branch` in summary.json. First it checks the checkpoint against the case and
+/// the records it continues (time, arrays, rows, fields.h5): InputError naming what is
+/// wrong, with nothing in `dir` changed; then it calls `on_checked` (if any) and writes.
+/// `records` (non-empty): check the records of that directory instead (a branch's source).
 int resume_fsi_case(const Params& p, const std::filesystem::path& dir, const Checkpoint& ckpt,
                     bool progress = true, double stop_at = -1,
-                    const nlohmann::json& branch = nullptr);
+                    const nlohmann::json& branch = nullptr,
+                    const std::function<void()>& on_checked = nullptr,
+                    const std::filesystem::path& records = {});
 
 } // namespace piezoflag

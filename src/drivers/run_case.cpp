@@ -54,16 +54,20 @@ void report_stop_reason(const std::filesystem::path& dir) {
              has_reason ? s["reason"].get<std::string>() : "(no reason recorded)");
 }
 
-template <class F> int marking_interruptions(const std::filesystem::path& dir, F&& body) {
+/// `armed` (when given) says whether the run has begun to change `dir`: a restart refused
+/// before that leaves summary.json as it was.
+template <class F>
+int marking_interruptions(const std::filesystem::path& dir, F&& body,
+                          const bool* armed = nullptr) {
   try {
     const int rc = body();
     if (rc == 3) report_stop_reason(dir);
     return rc;
   } catch (const std::exception& e) {
-    output::mark_interrupted(dir, e.what());
+    if (!armed || *armed) output::mark_interrupted(dir, e.what());
     throw;
   } catch (...) {
-    output::mark_interrupted(dir, "unknown error");
+    if (!armed || *armed) output::mark_interrupted(dir, "unknown error");
     throw;
   }
 }
@@ -243,15 +247,19 @@ int restart_case(const std::filesystem::path& dir, bool progress, double t_end_o
     p.run.t_end = t_end_override;
     check_run_budget(p); // the longer run is held to the same budgets
   }
-  // Analyses of the run before it continued describe data that is about to change.
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("analysis", 0) == 0 && output::is_run_owned_file(name))
-      std::filesystem::remove(e.path());
-  }
   // A branch stays one when it continues: its record still begins in another case.
   const nlohmann::json branch = branch_of(dir);
-  return marking_interruptions(dir, [&] {
+  // Nothing changes until the checkpoint and the records it continues have been checked
+  // (resume_fsi_case): a refused restart leaves the directory as it was.
+  bool changing = false;
+  const auto begin_changes = [&] {
+    changing = true;
+    // Analyses of the run before it continued describe data that is about to change.
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (name.rfind("analysis", 0) == 0 && output::is_run_owned_file(name))
+        std::filesystem::remove(e.path());
+    }
     mark_run_in_progress(dir);
     // config.toml always describes the data beside it: rewritten (atomically) only when
     // this process owns the directory and t_end changes.
@@ -262,8 +270,10 @@ int restart_case(const std::filesystem::path& dir, bool progress, double t_end_o
         throw InputError(e.what());
       }
     }
-    return resume_fsi_case(p, dir, ckpt, progress, stop_at, branch);
-  });
+  };
+  return marking_interruptions(
+      dir, [&] { return resume_fsi_case(p, dir, ckpt, progress, stop_at, branch, begin_changes); },
+      &changing);
 }
 
 const std::vector<std::string>& keys_a_branch_may_change() {
@@ -290,16 +300,19 @@ int branch_case(const std::filesystem::path& src, const std::filesystem::path& d
   p.run.out = dst.string();
   check_run_budget(p);
   return in_new_run_directory(dst, overwrite, "--restart --out", "another --out", [&] {
-    mark_run_in_progress(dst);
-    copy_record(src, dst);
-    output::write_text_atomically(dst / "config.toml", resolved_toml(p));
+    // The branch is written once the source's checkpoint and records have been checked.
+    const auto begin_branch = [&] {
+      mark_run_in_progress(dst);
+      copy_record(src, dst);
+      output::write_text_atomically(dst / "config.toml", resolved_toml(p));
+    };
     nlohmann::json branch = {{"run", fs::absolute(src).lexically_normal().string()},
                              {"t", ckpt.t},
                              {"changed", nlohmann::json::object()}};
     for (const std::string& k :
          differing_case_keys(resolved_toml(from), "source", resolved_toml(p), "branch"))
       if (k != "run.out" && k != "run.t_end") branch["changed"][k] = key_value(p, k);
-    return resume_fsi_case(p, dst, ckpt, progress, stop_at, branch);
+    return resume_fsi_case(p, dst, ckpt, progress, stop_at, branch, begin_branch, src);
   });
 }
 

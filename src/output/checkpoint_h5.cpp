@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <utility>
 
@@ -107,16 +109,57 @@ template <class F> decltype(auto) guarded(F&& f) {
                                        cause.empty() ? "" : cause + ")"));
 }
 
+/// The number of doubles in dataset `name`, checked before anything is allocated for it:
+/// rank 1, a floating-point type of 8 bytes, and no more elements than the file holds
+/// bytes for (a header that declares 1e11 doubles in a 200 kB file is damaged or forged).
+hsize_t checked_extent(const H5::DataSet& ds, const std::filesystem::path& file,
+                       const std::string& name, std::uintmax_t file_bytes) {
+  const H5::DataSpace space = ds.getSpace();
+  const int rank = space.getSimpleExtentNdims();
+  if (rank != 1)
+    throw std::runtime_error(fmt::format(
+        "checkpoint '{}': dataset '{}' has rank {}; a checkpoint holds rank-1 arrays only",
+        file.string(), name, rank));
+  const H5::DataType type = ds.getDataType();
+  if (type.getClass() != H5T_FLOAT || type.getSize() != sizeof(double))
+    throw std::runtime_error(fmt::format("checkpoint '{}': dataset '{}' is not of 8-byte "
+                                         "floating point (HDF5 class {}, {} bytes)",
+                                         file.string(), name, int(type.getClass()),
+                                         type.getSize()));
+  hsize_t n = 0;
+  space.getSimpleExtentDims(&n);
+  if (n > file_bytes / sizeof(double) || ds.getStorageSize() < n * sizeof(double))
+    throw std::runtime_error(fmt::format(
+        "checkpoint '{}': dataset '{}' declares {} values but the file stores {} bytes of it "
+        "({} in all): damaged",
+        file.string(), name, n, ds.getStorageSize(), file_bytes));
+  return n;
+}
+
 BoundCheckpoint read_checked(const std::filesystem::path& file) {
   H5::Exception::dontPrint();
   BoundCheckpoint out;
+  std::error_code size_ec;
+  const std::uintmax_t file_bytes = std::filesystem::file_size(file, size_ec);
+  if (size_ec || !std::filesystem::is_regular_file(file))
+    throw std::runtime_error(
+        fmt::format("checkpoint '{}' is not a regular file that can be read", file.string()));
   Checkpoint& c = out.checkpoint;
   std::string object = "the file (truncated, or not HDF5)";
   try {
     last_cause.clear();
     H5::H5File f = guarded([&] { return H5::H5File(file.string(), H5F_ACC_RDONLY); });
     object = "the root attribute 't'";
-    guarded([&] { f.openAttribute("t").read(H5::PredType::NATIVE_DOUBLE, &c.t); });
+    guarded([&] {
+      H5::Attribute a = f.openAttribute("t");
+      if (a.getSpace().getSimpleExtentNpoints() != 1)
+        throw std::runtime_error(fmt::format(
+            "checkpoint '{}': the root attribute 't' is not one value", file.string()));
+      a.read(H5::PredType::NATIVE_DOUBLE, &c.t);
+    });
+    if (!std::isfinite(c.t))
+      throw std::runtime_error(
+          fmt::format("checkpoint '{}': its time t = {} is not finite", file.string(), c.t));
     object = "the case binding";
     out.binding.case_text = get_string(f, "case");
     out.binding.case_hash = get_string(f, "case_hash");
@@ -125,8 +168,7 @@ BoundCheckpoint read_checked(const std::filesystem::path& file) {
       const std::string name = f.getObjnameByIdx(k);
       object = fmt::format("dataset '{}'", name);
       H5::DataSet ds = guarded([&] { return f.openDataSet(name); });
-      hsize_t n = 0;
-      ds.getSpace().getSimpleExtentDims(&n);
+      const hsize_t n = checked_extent(ds, file, name, file_bytes);
       if (n > 0 && !has_fletcher32(ds))
         throw std::runtime_error(fmt::format(
             "checkpoint '{}': dataset '{}' has no checksum (written by an older piezoflag?); "
@@ -134,6 +176,12 @@ BoundCheckpoint read_checked(const std::filesystem::path& file) {
             file.string(), name));
       std::vector<double> v(n);
       if (n > 0) guarded([&] { ds.read(v.data(), H5::PredType::NATIVE_DOUBLE); });
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (!std::isfinite(v[i]))
+          throw std::runtime_error(fmt::format(
+              "checkpoint '{}': dataset '{}' holds {} at index {}: a run writes finite "
+              "states only",
+              file.string(), name, v[i], i));
       if (name == kTimeDataset) {
         if (n != 1 || !(v[0] == c.t))
           throw std::runtime_error(fmt::format(

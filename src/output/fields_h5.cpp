@@ -444,17 +444,42 @@ hsize_t extent(const H5::DataSet& ds, int axis) {
 }
 
 std::string flag_group_path(std::size_t m) { return fmt::format("/flags/{}", m); }
+
+/// std::runtime_error naming the file and the dataset unless `ds` has rank `rank` (a
+/// file edited or written by another program: a wrong rank would index past its shape).
+void require_rank(const H5::DataSet& ds, int rank, const std::filesystem::path& file,
+                  const std::string& name) {
+  const int got = ds.getSpace().getSimpleExtentNdims();
+  if (got != rank)
+    throw std::runtime_error(fmt::format("fields file '{}': dataset /{} has rank {}, not {}",
+                                         file.string(), name, got, rank));
+}
 } // namespace
 
-FieldsH5::FieldsH5(const std::filesystem::path& path, double t_keep, Reopen) : path_(path) {
+FieldsH5::Layout FieldsH5::check_reopen(const std::filesystem::path& path, double t_keep) {
+  const FieldsH5 f(path, t_keep, Reopen{}, true);
+  Layout out;
+  for (const FlagSets& s : f.flags_)
+    out.flag_nodes.push_back(s.n_nodes);
+  if (f.has_grid()) out.grid_nx = f.xc_.size(), out.grid_ny = f.yc_.size();
+  return out;
+}
+
+FieldsH5::FieldsH5(const std::filesystem::path& path, double t_keep, Reopen, bool dry)
+    : path_(path), dry_(dry) {
   try {
-    file_ = H5::H5File(path.string(), H5F_ACC_RDWR);
+    if (!std::filesystem::is_regular_file(path))
+      throw std::runtime_error(fmt::format("fields file '{}' is missing (or not a file): a "
+                                           "restart continues it",
+                                           path.string()));
+    file_ = H5::H5File(path.string(), dry ? H5F_ACC_RDONLY : H5F_ACC_RDWR);
     if (file_.nameExists("time")) {
       time_ = file_.openDataSet("time");
+      require_rank(time_, 1, path_, "time");
       flag_times_ = read_vector(time_);
       rows_ = rows_until(flag_times_, t_keep);
       flag_times_.resize(rows_);
-      shrink_rows(time_, rows_);
+      if (!dry) shrink_rows(time_, rows_);
       reopen_flags();
     }
     if (file_.nameExists("bodies")) {
@@ -470,15 +495,21 @@ FieldsH5::FieldsH5(const std::filesystem::path& path, double t_keep, Reopen) : p
       grid_time_ = fluid_.openDataSet("time");
       u_ = fluid_.openDataSet("u"), gv_ = fluid_.openDataSet("v");
       p_ = fluid_.openDataSet("p"), vorticity_ = fluid_.openDataSet("vorticity");
+      require_rank(grid_time_, 1, path_, "fluid/time");
+      for (const auto& [ds, name] : {std::pair{&u_, "u"}, {&gv_, "v"}, {&p_, "p"},
+                                     {&vorticity_, "vorticity"}})
+        require_rank(*ds, 3, path_, fmt::format("fluid/{}", name));
       grid_times_ = read_vector(grid_time_);
       grid_rows_ = rows_until(grid_times_, t_keep);
       grid_times_.resize(grid_rows_);
-      for (H5::DataSet* ds : {&grid_time_, &u_, &gv_, &p_, &vorticity_})
-        shrink_rows(*ds, grid_rows_);
+      if (!dry)
+        for (H5::DataSet* ds : {&grid_time_, &u_, &gv_, &p_, &vorticity_})
+          shrink_rows(*ds, grid_rows_);
     }
   } catch (const H5::Exception& e) {
     rethrow(e, path_, "reopening for a restart");
   }
+  if (dry) return;
   write_status_partial();
   flush("truncating to the checkpoint");
   write_xmf();
@@ -495,10 +526,15 @@ void FieldsH5::reopen_flags() {
     f.v = file_.openDataSet(prefix + "/v");
     f.curvature = file_.openDataSet(prefix + "/curvature");
     f.tension = file_.openDataSet(prefix + "/tension");
+    for (const auto& [ds, name] : {std::pair{&f.x, "x"}, {&f.y, "y"}, {&f.v, "v"},
+                                   {&f.curvature, "curvature"}, {&f.tension, "tension"}})
+      require_rank(*ds, 2, path_, prefix.substr(prefix.empty() ? 0 : 1) +
+                                      (prefix.empty() ? "" : "/") + name);
     f.n_nodes = extent(f.x, 1);
     f.rows = std::min<std::size_t>(rows_, extent(f.x, 0));
-    for (H5::DataSet* ds : {&f.x, &f.y, &f.v, &f.curvature, &f.tension})
-      shrink_rows(*ds, f.rows);
+    if (!dry_)
+      for (H5::DataSet* ds : {&f.x, &f.y, &f.v, &f.curvature, &f.tension})
+        shrink_rows(*ds, f.rows);
     flags_.push_back(f);
   }
 }

@@ -97,6 +97,16 @@ public:
   /// grid snapshots later than t_keep, sets status "partial" and rewrites the .xmf.
   /// Throws std::runtime_error naming the file if it cannot be opened or read.
   static FieldsH5 reopen(const std::filesystem::path& path, double t_keep);
+  /// What reopen() would find, read without changing the file: the flags' node counts
+  /// (flag 0 first; none on a file without beam datasets) and the grid's cell counts
+  /// (0 x 0 without a grid). Throws std::runtime_error naming the file where reopen()
+  /// would fail: a missing file or dataset, one of another rank, a time column shorter
+  /// than the snapshots it dates. A restart calls it before it changes anything.
+  struct Layout {
+    std::vector<std::size_t> flag_nodes;
+    std::size_t grid_nx = 0, grid_ny = 0;
+  };
+  static Layout check_reopen(const std::filesystem::path& path, double t_keep);
   /// Destroyed by an exception (a write failed, and the exception says why), the HDF5
   /// objects' own complaints about closing are not printed.
   ~FieldsH5();
@@ -168,7 +178,8 @@ private:
   struct NoBeam {};
   FieldsH5(const std::filesystem::path& path, int compression, NoBeam);
   struct Reopen {};
-  FieldsH5(const std::filesystem::path& path, double t_keep, Reopen);
+  /// `dry`: open read-only and change nothing (check_reopen).
+  FieldsH5(const std::filesystem::path& path, double t_keep, Reopen, bool dry = false);
 
   /// One flag's snapshot datasets (flag 0: the root ones).
   struct FlagSets {
@@ -200,6 +211,7 @@ private:
 
   QuietHdf5Destructors quiet_; // first: destroyed after every HDF5 object below
   std::filesystem::path path_;
+  bool dry_ = false; ///< opened read-only by check_reopen: nothing is written
   std::size_t rows_ = 0;
   H5::H5File file_;
   int compression_ = 0;

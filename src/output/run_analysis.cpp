@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <numbers>
 #include <stdexcept>
@@ -430,6 +431,33 @@ void check_run_directory(const fs::path& dir) {
           fmt::format("analyze: {} has no {} (is it a run directory?)", dir.string(), f));
 }
 
+/// Cuts the columns the analysis reads at the first row where one of them is not finite
+/// or t does not increase (a diverged run's last row, a file edited elsewhere): the record
+/// before it is analysed, and the returned note names the file, the line and the column
+/// ("" when every row is good).
+static std::string cut_at_first_bad_row(const output::TimeSeriesTable& ts,
+                                 std::initializer_list<std::vector<double>*> columns,
+                                 std::initializer_list<const char*> names) {
+  const std::vector<double>& t = **columns.begin();
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    std::string why;
+    std::size_t k = 0;
+    for (const std::vector<double>* c : columns) {
+      if (!std::isfinite((*c)[i]) && why.empty())
+        why = fmt::format("column '{}' is {}", *(names.begin() + k), (*c)[i]);
+      ++k;
+    }
+    if (why.empty() && i > 0 && !(t[i] > t[i - 1]))
+      why = fmt::format("t = {} does not follow t = {}", t[i], t[i - 1]);
+    if (why.empty()) continue;
+    for (std::vector<double>* c : columns)
+      c->resize(i);
+    return fmt::format("{}:{}: {}: the analysis uses the {} rows before it", ts.path().string(),
+                       ts.line_of(i), why, i);
+  }
+  return {};
+}
+
 nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const AnalyzeOptions& opt) {
   check_run_directory(dir);
   const std::vector<FlagParams> flags = all_flags(p);
@@ -444,15 +472,19 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
   pf.flag = flags[std::size_t(opt.flag)];
 
   const output::TimeSeriesTable ts = output::TimeSeriesTable::read(dir / "timeseries.csv");
-  const std::vector<double>& t = ts.column("t");
-  if (t.size() < 4)
-    throw InputError(fmt::format("analyze: {} has {} rows; need at least 4",
-                                 (dir / "timeseries.csv").string(), t.size()));
+  std::vector<double> t = ts.column("t");
   std::vector<double> y = ts.column(flag_column(opt.flag, "tip_y"));
+  std::vector<double> wr = ts.column(flag_column(opt.flag, "w_r"));
+  std::vector<std::string> notes;
+  if (const std::string cut = cut_at_first_bad_row(ts, {&t, &y, &wr}, {"t", "tip_y", "w_r"});
+      !cut.empty())
+    notes.push_back(cut);
+  if (t.size() < 4)
+    throw InputError(fmt::format("analyze: {} has {} usable rows; need at least 4",
+                                 (dir / "timeseries.csv").string(), t.size()));
   const double rest = pf.flag.position[1];
   for (double& v : y)
     v -= rest;
-  const std::vector<double>& wr = ts.column(flag_column(opt.flag, "w_r"));
   if (opt.from && !(*opt.from >= t.front() && *opt.from < t.back()))
     throw InputError(fmt::format("analyze: --from {} must lie in the record [{}, {})", *opt.from,
                                  t.front(), t.back()));
@@ -531,7 +563,6 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
                           {"symmetric_mean", th.symmetric_mean},
                           {"irregular_spread", th.irregular_spread},
                           {"irregular_peak_fraction", th.irregular_peak_fraction}};
-  std::vector<std::string> notes;
   if (!ts.torn_row().empty()) notes.push_back(ts.torn_row());
   if (!w.detected && !opt.from) notes.push_back("transient end not detected: " + w.how);
 
@@ -543,9 +574,13 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
     notes.push_back("no fields.h5: no local energy and no DMD");
   else {
     try {
-      fa = analyze_fields(output::read_beam_fields(fields), pf, a, b, omega, cp, opt.dmd_rank);
-    } catch (const output::CorruptFileError&) {
-      throw; // damaged data: no analysis at all (exit 2), not one without fields
+      const output::BeamFields beam = output::read_beam_fields(fields);
+      if (!beam.note.empty()) notes.push_back(beam.note);
+      fa = analyze_fields(beam, pf, a, b, omega, cp, opt.dmd_rank);
+    } catch (const InputError&) {
+      // damaged data (CorruptFileError) or a request the data cannot meet (--dmd-rank
+      // beyond the snapshots): no analysis at all (exit 2), not one without fields
+      throw;
     } catch (const std::runtime_error& e) {
       notes.push_back(fmt::format("fields.h5 not usable: {}", e.what()));
     }

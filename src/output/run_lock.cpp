@@ -9,6 +9,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "output/atomic_file.hpp"
@@ -67,8 +68,10 @@ namespace {
 constexpr off_t kReserveBytes = 256 * 1024;
 
 void reserve_space(const fs::path& dir) {
-  const int fd = ::open((dir / kSpaceReserveFile).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC,
-                        0644);
+  // O_NOFOLLOW: a .reserve that is a link (a directory received from elsewhere) would
+  // otherwise truncate and fill whatever it points at.
+  const int fd = ::open((dir / kSpaceReserveFile).c_str(),
+                        O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644);
   if (fd < 0) return; // no reserve: the run goes on, only without this protection
   if (::posix_fallocate(fd, 0, kReserveBytes) != 0) {
     ::close(fd);
@@ -81,15 +84,30 @@ void reserve_space(const fs::path& dir) {
 
 void release_space_reserve(const fs::path& dir) {
   std::error_code ec;
-  fs::remove(dir / kSpaceReserveFile, ec);
+  // Only the reserve a lock holder made: a link or anything else of that name is not ours.
+  if (fs::symlink_status(dir / kSpaceReserveFile, ec).type() == fs::file_type::regular)
+    fs::remove(dir / kSpaceReserveFile, ec);
 }
 
 RunDirectoryLock::RunDirectoryLock(const fs::path& dir, const std::string& what) : dir_(dir) {
   const fs::path file = dir / kRunLockFile;
-  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // O_NOFOLLOW: the lock's pid is written into the file, and a .lock that is a link (a
+  // directory received from elsewhere) would have it written wherever the link points.
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd_ < 0 && errno == ELOOP)
+    throw InputError(fmt::format("{}: the lock file '{}' is a symbolic link: a lock is never "
+                                 "followed; remove the link",
+                                 what, file.string()));
   if (fd_ < 0)
     throw InputError(fmt::format("{}: cannot create the lock file '{}': {}", what, file.string(),
                                  std::strerror(errno)));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    fd_ = -1;
+    throw InputError(fmt::format("{}: the lock file '{}' is not a regular file; remove it",
+                                 what, file.string()));
+  }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     const std::optional<pid_t> pid = read_pid(fd_);
@@ -122,7 +140,7 @@ RunDirectoryLock::~RunDirectoryLock() {
 }
 
 std::optional<pid_t> RunDirectoryLock::holder(const fs::path& dir) {
-  const int fd = ::open((dir / kRunLockFile).c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open((dir / kRunLockFile).c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
   if (fd < 0) return std::nullopt;
   std::optional<pid_t> pid;
   if (::flock(fd, LOCK_SH | LOCK_NB) == 0)

@@ -1,7 +1,11 @@
 #include "output/run_reader.hpp"
 
+#include "output/regular_file.hpp"
+
 #include <H5Cpp.h>
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <fmt/format.h>
 #include <fstream>
 #include <iterator>
@@ -74,8 +78,10 @@ Eigen::MatrixXd read_matrix(H5::H5File& f, const std::string& name) {
   H5::DataSet ds = f.openDataSet(name);
   H5::DataSpace sp = ds.getSpace();
   hsize_t dims[2] = {0, 0};
-  const int rank = sp.getSimpleExtentDims(dims);
-  if (rank != 2) throw std::runtime_error(fmt::format("dataset /{} is not 2-D", name));
+  const int rank = sp.getSimpleExtentNdims();
+  if (rank != 2)
+    throw std::runtime_error(fmt::format("dataset /{} has rank {}, not 2", name, rank));
+  sp.getSimpleExtentDims(dims);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> m(dims[0], dims[1]);
   if (dims[0] * dims[1] > 0) read_doubles(f, ds, name, m.data());
   return m;
@@ -83,6 +89,9 @@ Eigen::MatrixXd read_matrix(H5::H5File& f, const std::string& name) {
 
 std::vector<double> read_vector(H5::H5File& f, const std::string& name) {
   H5::DataSet ds = f.openDataSet(name);
+  const int rank = ds.getSpace().getSimpleExtentNdims();
+  if (rank != 1)
+    throw std::runtime_error(fmt::format("dataset /{} has rank {}, not 1", name, rank));
   hsize_t n = 0;
   ds.getSpace().getSimpleExtentDims(&n);
   std::vector<double> v(n);
@@ -90,12 +99,51 @@ std::vector<double> read_vector(H5::H5File& f, const std::string& name) {
   return v;
 }
 
+/// The snapshots a reader indexes by (row = /time, column = /s): every matrix of that
+/// shape, at least two nodes, increasing finite times. A run killed while it wrote a
+/// snapshot leaves its datasets one row apart: that row alone is dropped, with a note.
+/// Anything else throws std::runtime_error naming the file and the dataset (the analysis
+/// then goes on without the fields, and says why): it would be read out of bounds.
+void check_beam_shapes(const std::filesystem::path& path, BeamFields& b) {
+  if (b.s.size() < 2)
+    throw std::runtime_error(fmt::format("{}: /s has {} nodes; a beam has at least 2",
+                                         path.string(), b.s.size()));
+  Eigen::MatrixXd* all[] = {&b.x, &b.y, &b.v, &b.curvature};
+  const char* names[] = {"x", "y", "v", "curvature"};
+  std::size_t rows = b.time.size();
+  for (const Eigen::MatrixXd* m : all)
+    rows = std::min(rows, std::size_t(m->rows()));
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Eigen::MatrixXd& m = *all[k];
+    if (std::size_t(m.cols()) != b.s.size() || std::size_t(m.rows()) > rows + 1 ||
+        b.time.size() > rows + 1)
+      throw std::runtime_error(fmt::format(
+          "{}: /{} is {} x {}, but /time has {} snapshots and /s {} nodes: the file is "
+          "damaged or was edited",
+          path.string(), names[k], m.rows(), m.cols(), b.time.size(), b.s.size()));
+  }
+  if (b.time.size() != rows || std::any_of(std::begin(all), std::end(all), [&](auto* m) {
+        return std::size_t(m->rows()) != rows;
+      })) {
+    b.note = fmt::format("{}: dropped the torn last snapshot (its datasets are one row apart: "
+                         "the run was stopped while writing it)",
+                         path.string());
+    b.time.resize(rows);
+    for (Eigen::MatrixXd* m : all)
+      m->conservativeResize(Eigen::Index(rows), m->cols());
+  }
+  for (std::size_t i = 0; i < b.time.size(); ++i)
+    if (!std::isfinite(b.time[i]) || (i > 0 && !(b.time[i] > b.time[i - 1])))
+      throw std::runtime_error(fmt::format("{}: /time[{}] = {} does not follow {}: snapshot "
+                                           "times must be finite and increasing",
+                                           path.string(), i, b.time[i],
+                                           i > 0 ? b.time[i - 1] : 0.0));
+}
+
 } // namespace
 
 TimeSeriesTable TimeSeriesTable::read(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(fmt::format("cannot open {}", path.string()));
-  const std::string text(std::istreambuf_iterator<char>(in), {});
+  const std::string text = read_regular_file(path, kMaxTableBytes);
   TimeSeriesTable t;
   t.path_ = path;
   // The lines, each with whether a line end closed it.
@@ -112,6 +160,12 @@ TimeSeriesTable TimeSeriesTable::read(const std::filesystem::path& path) {
   if (lines.empty())
     throw std::runtime_error(fmt::format("{}: empty file, no header", path.string()));
   t.names_ = split(lines.front().first);
+  for (std::size_t a = 0; a < t.names_.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b)
+      if (t.names_[a] == t.names_[b])
+        throw std::runtime_error(fmt::format("{}:1: the header names column '{}' twice "
+                                             "(columns {} and {})",
+                                             path.string(), t.names_[a], b + 1, a + 1));
   t.columns_.assign(t.names_.size(), {});
   // The last data line, when the writer was killed in it: no line end, or (a crash of
   // the file system) fields that do not parse. Only that one row may be dropped.
@@ -135,6 +189,7 @@ TimeSeriesTable TimeSeriesTable::read(const std::filesystem::path& path) {
         row.push_back(parse_number(f[c], path, lineno));
       for (std::size_t c = 0; c < f.size(); ++c)
         t.columns_[c].push_back(row[c]);
+      t.lines_.push_back(lineno);
     } catch (const std::runtime_error& e) {
       if (!final_row) throw;
       t.torn_row_ = fmt::format("{}: dropped the torn last row ({}; the run was stopped while "
@@ -175,6 +230,7 @@ BeamFields read_beam_fields(const std::filesystem::path& path) {
       H5::Attribute a = f.openAttribute("status");
       a.read(a.getStrType(), b.status);
     }
+    check_beam_shapes(path, b);
     return b;
   } catch (const H5::Exception& e) {
     throw std::runtime_error(

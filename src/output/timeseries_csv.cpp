@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include <fmt/format.h>
+#include "output/atomic_file.hpp"
 #include <fmt/ranges.h> // fmt::join lives here from fmt 11 on
 
 #include <stdexcept>
@@ -81,12 +82,14 @@ TimeSeriesCsv::TimeSeriesCsv(const std::filesystem::path& path, std::vector<std:
     kept += line + "\n";
   }
   in.close();
-  file_.reset(std::fopen(path_.c_str(), "w"));
+  // The kept rows replace the file whole (a restart killed here leaves the old file or
+  // the new one, never a cut one); the run then appends to it.
+  write_text_atomically(path_, kept);
+  file_.reset(std::fopen(path_.c_str(), "a"));
   if (!file_)
     throw std::runtime_error(
         fmt::format("cannot open time-series file '{}' for writing", path_.string()));
-  write_text(kept);
-  flush();
+  last_flush_ = Clock::now();
 }
 
 TimeSeriesCsv::~TimeSeriesCsv() {

@@ -334,7 +334,9 @@ pid_t spawn_case(const Pool& pool, std::size_t i, bool restart, std::string& err
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(),
-                                   O_WRONLY | O_CREAT | (restart ? O_APPEND : O_TRUNC), 0644);
+                                   O_WRONLY | O_CREAT | O_NOFOLLOW |
+                                       (restart ? O_APPEND : O_TRUNC),
+                                   0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   pid_t pid = -1;
   const int rc = posix_spawn(&pid, pool.exe.c_str(), &actions, nullptr, argv.data(), envp.data());
@@ -368,16 +370,38 @@ std::string status_of_exit(int wait_status, const fs::path& dir, std::string& wh
   return "partial";
 }
 
+/// The files the sweep itself writes in a case directory (beside the run's own).
+bool is_sweep_owned_file(const std::string& name) {
+  return name == "sweep_case.json" || name == "run.log" || name == output::kSpaceReserveFile ||
+         name.rfind("sweep_case.json.tmp-", 0) == 0;
+}
+
+/// InputError when case directory `dir` is a symbolic link: a sweep clears its case
+/// directories, and must never do so through a link to somewhere else.
+void refuse_linked_case_dir(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::symlink_status(dir, ec).type() == fs::file_type::symlink)
+    throw InputError(fmt::format("sweep case directory '{}' is a symbolic link: a sweep writes "
+                                 "and clears only directories of its own; remove the link",
+                                 dir.string()));
+}
+
 /// Clears case i's directory for a fresh run and marks it running. The caller holds the
 /// case's sweep lock; the run's own lock is taken here too, so that a `run --out` there by
 /// hand (or an orphaned child of a killed sweep) is never cleared: that throws InputError
 /// naming the holder.
 void prepare_fresh(const Pool& pool, std::size_t i) {
   const fs::path dir = case_dir(*pool.spec, i);
+  refuse_linked_case_dir(dir);
   fs::create_directories(dir);
   const output::RunDirectoryLock lock(dir, "sweep");
-  for (const fs::directory_entry& e : fs::directory_iterator(dir))
-    if (e.path().filename() != output::kRunLockFile) fs::remove_all(e.path());
+  // Only what a run or the sweep writes there goes: a file of the user's stays, and
+  // nothing is followed out of the directory.
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_symlink() || !e.is_regular_file()) continue;
+    if (output::is_run_owned_file(name) || is_sweep_owned_file(name)) fs::remove(e.path());
+  }
   write_case_mark(*pool.spec, i, (*pool.hashes)[i], "running");
 }
 
@@ -414,6 +438,13 @@ std::vector<CaseRecord> run_share(const Pool& pool, const CaseSource& source) {
       records.push_back({i, "running", false, json::object()});
       report(i, fmt::format("left alone (another sweep, {}, holds it)",
                             pid ? fmt::format("pid {}", *pid) : std::string("a process")));
+      return;
+    }
+    try {
+      refuse_linked_case_dir(dir); // before anything is read or written through it
+    } catch (const InputError& e) {
+      records.push_back({i, "failed", false, json::object()});
+      report(i, fmt::format("failed ({})", e.what()));
       return;
     }
     if (case_is_complete(dir, hash)) {

@@ -33,6 +33,19 @@ public:
   /// Index of the next due time (checkpoints store it), and its restoration.
   long index() const { return k_; }
   void set_index(long k) { k_ = k; }
+  /// The index a schedule holds once it has passed t (1 when inactive): the first k >= 1
+  /// with k dt beyond t. A restart checks a stored index against it.
+  long index_after(double t) const {
+    if (!active() || !(t >= 0)) return 1;
+    const double k = std::floor(t / dt_) + 1;
+    if (!(k < 1e15)) return static_cast<long>(1e15); // no run gets there: every budget is far below
+    long n = static_cast<long>(k);
+    while (n * dt_ <= t + eps(t))
+      ++n;
+    while (n > 1 && (n - 1) * dt_ > t + eps(t))
+      --n;
+    return n;
+  }
 
   static double eps(double t) { return 1e-12 * std::max(1.0, std::abs(t)); }
 
