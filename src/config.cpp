@@ -232,6 +232,12 @@ constexpr std::size_t kMaxCaseFileBytes = std::size_t{16} << 20;
 Params load_case(const std::string& path, const std::vector<std::string>& overrides) {
   if (std::filesystem::is_directory(path))
     throw InputError(fmt::format("cannot open case file '{}': it is a directory", path));
+  // A FIFO would block the open, a device (/dev/zero) never end: only files are cases.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw InputError(fmt::format("cannot open case file '{}': it is not a regular file (a "
+                                 "FIFO, a device or a socket)",
+                                 path));
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw InputError(fmt::format("cannot open case file '{}': {}", path, std::strerror(errno)));

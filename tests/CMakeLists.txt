@@ -42,6 +42,13 @@ add_test(NAME cli_faults
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/faults.sh $<TARGET_FILE:piezoflag>)
 set_tests_properties(cli_faults PROPERTIES LABELS unit)
 
+# Run directories and inputs received from elsewhere: links, FIFOs, devices, shared sweep
+# outs, grids beyond the memory, studies that cannot be made (~10 s).
+add_test(NAME cli_received_dirs
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/received_dirs.sh $<TARGET_FILE:piezoflag>
+          ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(cli_received_dirs PROPERTIES LABELS unit)
+
 add_test(NAME cli_sweep
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep.sh $<TARGET_FILE:piezoflag>
           ${PROJECT_SOURCE_DIR}/examples)

@@ -110,14 +110,17 @@ double physical_memory_bytes() {
 /// A grid that cannot fit this machine's memory is refused before anything is allocated:
 /// it would pass every other check and die of bad_alloc at its first array.
 void check_memory(const Params& p, const RunEstimate& e) {
-  const double need = e.grid_cells * kGridBytesPerCell, have = physical_memory_bytes();
+  // 90%: the system and the rest of the run (the flags, the output buffers) need some too.
+  const double machine = physical_memory_bytes();
+  const double need = e.grid_cells * kGridBytesPerCell, have = 0.9 * machine;
   if (have <= 0 || need <= have) return;
   throw InputError(fmt::format(
       "the fluid grid fluid.x.cells x fluid.y.cells = {} x {} = {:.3g} cells needs about {:.3g} "
-      "GB of memory ({:g} bytes per cell), more than this machine's {:.3g} GB: use fewer cells "
+      "GB of memory ({:g} bytes per cell), more than 90% of this machine's memory ({:.3g} GB): "
+      "use fewer cells "
       "(at most about {:.3g})",
       p.fluid.ns.x.cells, p.fluid.ns.y.cells, e.grid_cells, need / 1e9, kGridBytesPerCell,
-      have / 1e9, have / kGridBytesPerCell));
+      machine / 1e9, have / kGridBytesPerCell));
 }
 
 } // namespace

@@ -471,10 +471,21 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
   Params pf = p;
   pf.flag = flags[std::size_t(opt.flag)];
 
-  const output::TimeSeriesTable ts = output::TimeSeriesTable::read(dir / "timeseries.csv");
-  std::vector<double> t = ts.column("t");
-  std::vector<double> y = ts.column(flag_column(opt.flag, "tip_y"));
-  std::vector<double> wr = ts.column(flag_column(opt.flag, "w_r"));
+  const output::TimeSeriesTable ts = [&] {
+    try {
+      return output::TimeSeriesTable::read(dir / "timeseries.csv");
+    } catch (const std::runtime_error& e) {
+      throw InputError(fmt::format("analyze: {}", e.what())); // damaged input: exit 2
+    }
+  }();
+  std::vector<double> t, y, wr;
+  try {
+    t = ts.column("t");
+    y = ts.column(flag_column(opt.flag, "tip_y"));
+    wr = ts.column(flag_column(opt.flag, "w_r"));
+  } catch (const std::runtime_error& e) {
+    throw InputError(fmt::format("analyze: {}", e.what())); // a column renamed or missing
+  }
   std::vector<std::string> notes;
   if (const std::string cut = cut_at_first_bad_row(ts, {&t, &y, &wr}, {"t", "tip_y", "w_r"});
       !cut.empty())

@@ -113,15 +113,21 @@ void check_beam_shapes(const std::filesystem::path& path, BeamFields& b) {
   std::size_t rows = b.time.size();
   for (const Eigen::MatrixXd* m : all)
     rows = std::min(rows, std::size_t(m->rows()));
+  bool apart = b.time.size() > rows + 1;
+  for (const Eigen::MatrixXd* m : all)
+    apart = apart || std::size_t(m->rows()) > rows + 1;
   for (std::size_t k = 0; k < 4; ++k) {
     const Eigen::MatrixXd& m = *all[k];
-    if (std::size_t(m.cols()) != b.s.size() || std::size_t(m.rows()) > rows + 1 ||
-        b.time.size() > rows + 1)
+    if (std::size_t(m.cols()) != b.s.size() || (apart && std::size_t(m.rows()) != b.time.size()))
       throw std::runtime_error(fmt::format(
           "{}: /{} is {} x {}, but /time has {} snapshots and /s {} nodes: the file is "
           "damaged or was edited",
           path.string(), names[k], m.rows(), m.cols(), b.time.size(), b.s.size()));
   }
+  if (apart)
+    throw std::runtime_error(fmt::format("{}: /time has {} snapshots, more than its datasets "
+                                         "hold ({}): the file is damaged or was edited",
+                                         path.string(), b.time.size(), rows));
   if (b.time.size() != rows || std::any_of(std::begin(all), std::end(all), [&](auto* m) {
         return std::size_t(m->rows()) != rows;
       })) {

@@ -4,6 +4,8 @@
 
 #include "sweep/sweep_file.hpp"
 
+#include "output/regular_file.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -441,27 +443,29 @@ SweepSpec parse_sweep(std::string_view text, const std::filesystem::path& file) 
   return spec;
 }
 
+/// The largest sweep or base case file read (a long list of values is kB).
+constexpr std::uintmax_t kMaxSweepFileBytes = std::uintmax_t(16) << 20;
+
 SweepSpec load_sweep(const std::filesystem::path& file) {
   if (std::filesystem::is_directory(file))
     throw InputError(fmt::format("cannot open sweep file '{}': it is a directory", file.string()));
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw InputError(
-        fmt::format("cannot open sweep file '{}': {}", file.string(), std::strerror(errno)));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(fmt::format("cannot read sweep file '{}'", file.string()));
-  return parse_sweep(text.str(), file);
+  std::string text;
+  try {
+    text = output::read_regular_file(file, kMaxSweepFileBytes);
+  } catch (const std::runtime_error& e) {
+    throw InputError(fmt::format("sweep file: {}", e.what()));
+  }
+  return parse_sweep(text, file);
 }
 
 std::vector<Params> resolve_cases(const SweepSpec& spec) {
-  std::ifstream in(spec.base, std::ios::binary);
-  if (!in || std::filesystem::is_directory(spec.base))
-    throw InputError(fmt::format("sweep file '{}': sweep.base: cannot open case file '{}'{}",
-                                 spec.file.string(), spec.base.string(),
-                                 in ? "" : std::string(": ") + std::strerror(errno)));
   std::ostringstream text;
-  text << in.rdbuf();
+  try {
+    text << output::read_regular_file(spec.base, kMaxSweepFileBytes);
+  } catch (const std::runtime_error& e) {
+    throw InputError(fmt::format("sweep file '{}': sweep.base: cannot read the case: {}",
+                                 spec.file.string(), e.what()));
+  }
   std::vector<Params> out;
   out.reserve(spec.cases.size());
   for (const SweepCase& c : spec.cases) {

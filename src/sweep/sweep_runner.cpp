@@ -32,6 +32,7 @@
 #include "config.hpp"
 #include "drivers/run_case.hpp"
 #include "output/atomic_file.hpp"
+#include "output/regular_file.hpp"
 #include "output/run_lock.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
@@ -386,6 +387,24 @@ void refuse_linked_case_dir(const fs::path& dir) {
                                  dir.string()));
 }
 
+/// The last "error: ..." line of a case's run.log, or "see FILE" when there is none.
+std::string last_error_line(const fs::path& log) {
+  std::string found;
+  try {
+    const std::string text = output::read_regular_file(log, std::uintmax_t(64) << 20);
+    for (std::size_t at = text.rfind("error: "); at != std::string::npos;) {
+      if (at == 0 || text[at - 1] == '\n') {
+        found = text.substr(at + 7, text.find('\n', at) - at - 7);
+        break;
+      }
+      if (at == 0) break;
+      at = text.rfind("error: ", at - 1);
+    }
+  } catch (const std::runtime_error&) {
+  }
+  return found.empty() ? "see " + log.string() : found;
+}
+
 /// Clears case i's directory for a fresh run and marks it running. The caller holds the
 /// case's sweep lock; the run's own lock is taken here too, so that a `run --out` there by
 /// hand (or an orphaned child of a killed sweep) is never cleared: that throws InputError
@@ -490,9 +509,10 @@ std::vector<CaseRecord> run_share(const Pool& pool, const CaseSource& source) {
       // A checkpoint `run --restart` refuses (exit 2: unreadable, or of another build's
       // format) is no reason to lose the case: it starts over.
       if (r.restarted && WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 2) {
-        fmt::print(stderr, "{}{}: the restart from {} was refused (see {}); starting over\n",
+        // Said here: starting over clears run.log, which holds the refusal.
+        fmt::print(stderr, "{}{}: the restart from {} was refused ({}); starting over\n",
                    pool.prefix, case_label(spec, r.index), (dir / "checkpoint.h5").string(),
-                   (dir / "run.log").string());
+                   last_error_line(dir / "run.log"));
         try {
           prepare_fresh(pool, r.index);
           launch(r.index, std::move(r.lock), false);
@@ -565,9 +585,31 @@ int finish(const SweepSpec& spec, const std::vector<CaseRecord>& records, bool w
   return exit_status(records, write_csv, spec);
 }
 
+/// InputError when spec.out already holds a sweep of other cases (its cases.csv differs):
+/// running there would clear that sweep's case directories one by one. The same cases
+/// (a resumed or extended run of the same sweep file) pass.
+void refuse_another_sweep(const SweepSpec& spec) {
+  const fs::path old = spec.out / "cases.csv";
+  std::error_code ec;
+  if (!fs::exists(old, ec)) return;
+  std::string text;
+  try {
+    text = output::read_regular_file(old, std::uintmax_t(64) << 20);
+  } catch (const std::runtime_error& e) {
+    throw InputError(fmt::format("sweep.out '{}': {}", spec.out.string(), e.what()));
+  }
+  if (text == cases_csv(spec)) return;
+  throw InputError(fmt::format(
+      "sweep.out '{}' holds another sweep (its cases.csv lists other cases than {}): running "
+      "there would replace its results; give another out (sweep.out or --out), or remove '{}' "
+      "first",
+      spec.out.string(), spec.file.string(), spec.out.string()));
+}
+
 /// Writes sweep.toml, cases.csv and the sweep's provenance (every process that runs a part
 /// of the sweep: the same text, written atomically, so array tasks may race harmlessly).
 void write_sweep_files(const SweepSpec& spec) {
+  refuse_another_sweep(spec);
   fs::create_directories(spec.out);
   output::write_text_atomically(spec.out / "sweep.toml", spec.text);
   output::write_text_atomically(spec.out / "cases.csv", cases_csv(spec));

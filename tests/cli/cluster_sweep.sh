@@ -129,4 +129,20 @@ check "... restarted from its checkpoint" "grep -q 'restarted from its checkpoin
 check "... summary says restarted_at" "grep -q restarted_at k/case_0000/summary.json"
 check "... the config has the sweep's checkpoint interval t_end / 20" "grep -q 'checkpoint_dt = 0.02' k/case_0000/config.toml"
 
+# --- a case whose checkpoint another build wrote (an array of another name) starts over:
+# its restart is refused with exit 2, which the sweep reads as "start over", not "failed"
+setsid "$exe" sweep k.toml --out kb --case 0 2> kb1.log & sweeper=$!
+for _ in $(seq 1 1500); do [ -f kb/case_0000/checkpoint.h5 ] && break; sleep 0.02; done
+kill -KILL -- -$sweeper 2>/dev/null; wait $sweeper 2>/dev/null
+if [ -f kb/case_0000/checkpoint.h5 ] && ! grep -q '"status": "complete"' kb/case_0000/summary.json &&
+   /usr/bin/python3 -c "import h5py,sys; f=h5py.File(sys.argv[1],'r+'); f.move('flow.u','flow.u_other')" \
+     kb/case_0000/checkpoint.h5 2>/dev/null; then
+  "$exe" sweep k.toml --out kb --case 0 2> kb2.log; rc=$?
+  check "a refused restart starts the case over" "[ $rc = 0 ] && grep -q 'was refused' kb2.log"
+  check "... and it completes" "grep -q '\"status\": \"complete\"' kb/case_0000/summary.json"
+  check "... the refusal is said, naming the array" "grep -q \"refused (.*'u' is missing\" kb2.log"
+else
+  echo "skip: the killed case ended first or h5py is missing"
+fi
+
 exit $fail
