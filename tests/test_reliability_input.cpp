@@ -4,6 +4,9 @@
 #include <cmath>
 #include <string>
 
+#include <filesystem>
+#include <fstream>
+#include <cstdint>
 #include "config.hpp"
 #include "piezoflag/errors.hpp"
 #include "sweep/sweep_file.hpp"
@@ -51,7 +54,14 @@ TEST_SUITE("reliability_input" * piezoflag::testing::unit) {
 
   TEST_CASE("a case file is read with a size cap: /dev/zero is refused, not read into memory") {
     check_contains(input_error_of([] { load_case("/dev/zero"); }),
-                   {"/dev/zero", "larger than 16 MiB"});
+                   {"/dev/zero", "not a regular file"});
+    // A regular file above the cap (sparse: no disk is used) is refused by its size.
+    const piezoflag::testing::TempDir tmp("case_cap");
+    const std::filesystem::path big = tmp.path / "big.toml";
+    { std::ofstream(big) << "[run]\n"; }
+    std::filesystem::resize_file(big, (std::uintmax_t(16) << 20) + 4096);
+    check_contains(input_error_of([&] { load_case(big.string()); }),
+                   {"big.toml", "larger than 16 MiB"});
   }
 
   TEST_CASE("flag.position without a fluid is refused as a key of another model is") {

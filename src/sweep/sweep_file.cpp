@@ -463,7 +463,7 @@ std::vector<Params> resolve_cases(const SweepSpec& spec) {
   try {
     text << output::read_regular_file(spec.base, kMaxSweepFileBytes);
   } catch (const std::runtime_error& e) {
-    throw InputError(fmt::format("sweep file '{}': sweep.base: cannot read the case: {}",
+    throw InputError(fmt::format("sweep file '{}': sweep.base: cannot open case file: {}",
                                  spec.file.string(), e.what()));
   }
   std::vector<Params> out;
