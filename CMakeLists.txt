@@ -59,7 +59,7 @@ endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 
 # --- types: the shared types of include/piezoflag/ and their enum names -----
-add_library(piezoflag_types src/types/enum_names.cpp)
+add_library(piezoflag_types src/types/enum_names.cpp src/types/checkpoint.cpp)
 target_include_directories(piezoflag_types PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -152,8 +152,7 @@ target_link_libraries(piezoflag_model PUBLIC piezoflag_structure)
 add_library(piezoflag_coupling
   src/coupling/feedback_forcing.cpp
   src/coupling/coupled_system.cpp
-  src/coupling/sheet_points.cpp
-  src/coupling/checkpoint.cpp)
+  src/coupling/sheet_points.cpp)
 target_include_directories(piezoflag_coupling PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
@@ -178,20 +177,30 @@ add_library(piezoflag_io
   src/output/atomic_file.cpp
   src/output/checkpoint_h5.cpp
   src/output/hdf5_errors.cpp
-  src/output/run_summary.cpp
   src/output/timeseries_csv.cpp
   src/output/summary_json.cpp
   src/output/fields_h5.cpp
   src/output/line_probe_csv.cpp
   src/output/run_reader.cpp
   src/output/regular_file.cpp
-  src/output/run_lock.cpp
-  src/output/run_analysis.cpp)
+  src/output/run_lock.cpp)
 target_include_directories(piezoflag_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
-target_link_libraries(piezoflag_io PUBLIC piezoflag_analysis piezoflag_coupling
-  piezoflag_provenance nlohmann_json::nlohmann_json hdf5::hdf5_cpp hdf5::hdf5)
+# File formats only: they know the shared types, not the solvers.
+target_link_libraries(piezoflag_io PUBLIC piezoflag_types piezoflag_provenance Eigen3::Eigen
+  fmt::fmt nlohmann_json::nlohmann_json hdf5::hdf5_cpp hdf5::hdf5)
+
+# Post-processing: what turns a run's results and its directory into summary.json and
+# analysis.json, above the formats (io) and the numerics (analysis).
+add_library(piezoflag_postprocess
+  src/postprocess/run_summary.cpp
+  src/postprocess/run_analysis.cpp)
+target_include_directories(piezoflag_postprocess PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
+target_link_libraries(piezoflag_postprocess PUBLIC piezoflag_io piezoflag_analysis
+  piezoflag_coupling)
 
 # The run path and the commands beside it (sweep, design, analyze): what `run` needs.
 add_library(piezoflag_core
@@ -210,7 +219,7 @@ set_source_files_properties(src/converge/converge_command.cpp PROPERTIES COMPILE
 target_include_directories(piezoflag_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
-target_link_libraries(piezoflag_core PUBLIC piezoflag_config piezoflag_io piezoflag_model
+target_link_libraries(piezoflag_core PUBLIC piezoflag_config piezoflag_postprocess piezoflag_model
   piezoflag_coupling piezoflag_fluid MPI::MPI_CXX)
 
 # Named validation cases and benchmarks: `validate` and `bench`, not `run`.
@@ -284,7 +293,8 @@ const char* const compiler = R"bi(@PIEZOFLAG_COMPILER_TEXT@)bi";
 
 # --- install: the program, the libraries as piezoflag:: targets, their headers, the package config
 # (find_package(piezoflag)) and the scripts (docs/user-guide.md "Building and installing").
-set(PIEZOFLAG_EXPORTED types structure fluid analysis model coupling config io core provenance)
+set(PIEZOFLAG_EXPORTED types structure fluid analysis model coupling config io postprocess core
+  provenance)
 foreach(lib IN LISTS PIEZOFLAG_EXPORTED)
   set_target_properties(piezoflag_${lib} PROPERTIES EXPORT_NAME ${lib})
   add_library(piezoflag::${lib} ALIAS piezoflag_${lib})

@@ -6,15 +6,15 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "output/run_analysis.hpp"
+#include "postprocess/run_analysis.hpp"
 
 namespace piezoflag {
 
 /// Reads the run directory's config.toml (the resolved case, which reads back to the run's
-/// Params bit for bit) and analyses the run: analysis::analyze_run_output. Throws InputError
+/// Params bit for bit) and analyses the run: postprocess::analyze_run_output. Throws InputError
 /// on a missing run directory, config.toml or timeseries.csv, a bad config.toml, or an
 /// out-of-range option.
 nlohmann::json analyze_run(const std::filesystem::path& dir,
-                           const analysis::AnalyzeOptions& opt = {});
+                           const postprocess::AnalyzeOptions& opt = {});
 
 } // namespace piezoflag

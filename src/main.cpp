@@ -336,7 +336,7 @@ struct AnalyzeCommand {
   CLI::App* cmd = nullptr;
   std::string dir;
   double from = -1;
-  analysis::AnalyzeOptions opt;
+  postprocess::AnalyzeOptions opt;
   bool json = false;
 
   void add(CLI::App& app) {

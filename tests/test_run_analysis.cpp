@@ -8,7 +8,7 @@
 #include <set>
 #include <vector>
 
-#include "output/run_analysis.hpp"
+#include "postprocess/run_analysis.hpp"
 #include "analyze_command.hpp"
 #include "model/analytic.hpp"
 #include "output/run_reader.hpp"
@@ -21,6 +21,7 @@
 
 using namespace piezoflag;
 using namespace piezoflag::analysis;
+using namespace piezoflag::postprocess;
 namespace fs = std::filesystem;
 using piezoflag::testing::read_json;
 using piezoflag::testing::TempDir;
@@ -97,7 +98,7 @@ TEST_SUITE("run_analysis" * piezoflag::testing::validation) {
       TempDir dir("analyze");
       REQUIRE(run_case(p, dir.path, false) == 0);
       const nlohmann::json j = analyze_run(dir.path);
-      const analysis::AnalyzeOptions o;
+      const postprocess::AnalyzeOptions o;
       INFO("omega0 " << omega0 << ": " << j.dump(1));
 
       // Frequency: the forcing's, far inside the FFT bin (2 pi / (12 T) = 0.27).

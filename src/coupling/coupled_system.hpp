@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "coupling/checkpoint.hpp"
+#include "piezoflag/checkpoint.hpp"
 #include "piezoflag/errors.hpp"
 #include "piezoflag/fluid_model.hpp"
 #include "piezoflag/params.hpp"

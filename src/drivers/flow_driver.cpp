@@ -5,7 +5,7 @@
 #include "drivers/run_directory.hpp"
 #include "output/fields_h5.hpp"
 #include "output/line_probe_csv.hpp"
-#include "output/run_summary.hpp"
+#include "postprocess/run_summary.hpp"
 #include "output/summary_json.hpp"
 #include "output/timeseries_csv.hpp"
 #include "piezoflag/errors.hpp"
@@ -85,7 +85,7 @@ FlowRunOutput simulate_flow(const Params& p, const FlowSink* sink, bool progress
 }
 
 nlohmann::json summarize_flow(const Params& p, const FlowRunOutput& out) {
-  return output::flow_summary(p, *out.solver, out.status, out.reason, out.steady,
+  return postprocess::flow_summary(p, *out.solver, out.status, out.reason, out.steady,
                               out.wall_seconds);
 }
 

@@ -234,7 +234,7 @@ FsiOutput simulate_fsi(const Params& p, const FsiSink* sink, bool progress,
 }
 
 nlohmann::json summarize_fsi(const Params& p, const FsiOutput& out) {
-  return output::coupled_summary(p, out, *out.flow);
+  return postprocess::coupled_summary(p, out, *out.flow);
 }
 
 namespace {

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "coupling/checkpoint.hpp"
+#include "piezoflag/checkpoint.hpp"
 #include "coupling/coupled_system.hpp"
-#include "output/run_summary.hpp"
+#include "postprocess/run_summary.hpp"
 #include "piezoflag/fluid_model.hpp"
 #include "piezoflag/params.hpp"
 #include "piezoflag/results.hpp"
@@ -21,7 +21,7 @@
 namespace piezoflag {
 
 /// What a coupled run produces, in memory, with the fluid at the end.
-struct FsiOutput : output::CoupledRecord {
+struct FsiOutput : postprocess::CoupledRecord {
   std::unique_ptr<FluidModel> flow;
 };
 
@@ -70,7 +70,7 @@ void check_fsi_geometry(const Params& p);
 FsiOutput simulate_fsi(const Params& p, const FsiSink* sink = nullptr, bool progress = false,
                        const FsiControl* control = nullptr);
 
-/// summary.json of a coupled run (output::coupled_summary).
+/// summary.json of a coupled run (postprocess::coupled_summary).
 nlohmann::json summarize_fsi(const Params& p, const FsiOutput& out);
 
 /// Writes the run directory; returns 0 (complete) or 3 (partial). With

@@ -9,7 +9,7 @@
 #include "initial_shape.hpp"
 #include "integrator.hpp"
 #include "output/fields_h5.hpp"
-#include "output/run_summary.hpp"
+#include "postprocess/run_summary.hpp"
 #include "output/summary_json.hpp"
 #include "output/timeseries_csv.hpp"
 #include "piezoflag/errors.hpp"
@@ -94,7 +94,7 @@ RunOutput simulate(const Params& p, const InitialState* init, const RunSink* sin
 }
 
 nlohmann::json summarize(const Params& p, const RunOutput& out) {
-  return output::flag_summary(p, out.samples, out.stats, out.status, out.reason);
+  return postprocess::flag_summary(p, out.samples, out.stats, out.status, out.reason);
 }
 
 int run_structure_case(const Params& p, const std::filesystem::path& dir, bool progress) {

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "coupling/checkpoint.hpp"
+#include "piezoflag/checkpoint.hpp"
 
 namespace piezoflag {
 

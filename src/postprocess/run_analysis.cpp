@@ -1,4 +1,4 @@
-#include "output/run_analysis.hpp"
+#include "postprocess/run_analysis.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -20,9 +20,10 @@
 #include "piezoflag/errors.hpp"
 #include "util/provenance.hpp"
 
-namespace piezoflag::analysis {
+namespace piezoflag::postprocess {
 
 namespace fs = std::filesystem;
+using namespace piezoflag::analysis; // the numerics this file strings together
 
 namespace {
 
@@ -637,4 +638,4 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
   return j;
 }
 
-} // namespace piezoflag::analysis
+} // namespace piezoflag::postprocess

@@ -1,9 +1,9 @@
 #pragma once
 /// \file run_analysis.hpp
 /// `piezoflag analyze RUN_DIR`: the paper's analysis of one finished (or partial) run,
-/// written to analysis.json and CSV files beside the run's own files. It lives with the
-/// output because it reads a run directory back and writes into it; the numerics it calls
-/// are in src/analysis/.
+/// written to analysis.json and CSV files beside the run's own files. Post-processing:
+/// above the file formats it reads and writes (src/output/) and the numerics it calls
+/// (src/analysis/).
 ///
 /// Over a window of whole periods after the transient (detected, or from --from):
 /// omega (spectral peak of the tip, refined), peak-to-peak amplitude, mean deflection,
@@ -21,7 +21,7 @@
 
 #include "piezoflag/params.hpp"
 
-namespace piezoflag::analysis {
+namespace piezoflag::postprocess {
 
 /// The steady window of a tip history.
 struct SteadyWindow {
@@ -78,4 +78,4 @@ void check_run_directory(const std::filesystem::path& dir);
 nlohmann::json analyze_run_output(const std::filesystem::path& dir, const Params& p,
                                   const AnalyzeOptions& opt = {});
 
-} // namespace piezoflag::analysis
+} // namespace piezoflag::postprocess

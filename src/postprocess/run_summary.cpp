@@ -1,4 +1,4 @@
-#include "output/run_summary.hpp"
+#include "postprocess/run_summary.hpp"
 #include "util/provenance.hpp"
 
 #include <algorithm>
@@ -11,7 +11,7 @@
 #include "analysis/flag_summary.hpp"
 #include "analysis/time_series.hpp"
 
-namespace piezoflag::output {
+namespace piezoflag::postprocess {
 
 int CoupledRecord::column(const std::string& name) const {
   for (std::size_t k = 0; k < columns.size(); ++k)
@@ -235,4 +235,4 @@ nlohmann::json coupled_summary(const Params& p, const CoupledRecord& out,
   return j;
 }
 
-} // namespace piezoflag::output
+} // namespace piezoflag::postprocess

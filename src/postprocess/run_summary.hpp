@@ -15,7 +15,7 @@
 #include "piezoflag/params.hpp"
 #include "piezoflag/results.hpp"
 
-namespace piezoflag::output {
+namespace piezoflag::postprocess {
 
 /// A flag's samples and its integrator's cost (a structure-only run, or the first flag of
 /// a coupled one).
@@ -55,4 +55,4 @@ struct CoupledRecord {
 nlohmann::json coupled_summary(const Params& p, const CoupledRecord& record,
                                const FluidModel& fluid);
 
-} // namespace piezoflag::output
+} // namespace piezoflag::postprocess
