@@ -209,13 +209,8 @@ add_library(piezoflag_core
   src/drivers/fsi_driver.cpp
   src/drivers/run_case.cpp
   src/drivers/run_directory.cpp
-  src/analyze_command.cpp
-  src/design_command.cpp
   src/sweep/sweep_file.cpp
-  src/sweep/sweep_runner.cpp
-  src/converge/converge_command.cpp)
-set_source_files_properties(src/converge/converge_command.cpp PROPERTIES COMPILE_DEFINITIONS
-  PIEZOFLAG_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+  src/sweep/sweep_runner.cpp)
 target_include_directories(piezoflag_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
@@ -267,9 +262,23 @@ std::string_view ghia1982_csv_text() {
 ]==])
 target_sources(piezoflag_validation PRIVATE ${PIEZOFLAG_GHIA_CPP})
 
+# The subcommands, one file each (src/commands/command.hpp): the top of the house.
+add_library(piezoflag_commands
+  src/commands/run_command.cpp
+  src/commands/validate_command.cpp
+  src/commands/bench_command.cpp
+  src/commands/analyze_command.cpp
+  src/commands/design_command.cpp
+  src/commands/sweep_command.cpp
+  src/commands/keys_command.cpp
+  src/commands/converge_command.cpp)
+set_source_files_properties(src/commands/converge_command.cpp PROPERTIES COMPILE_DEFINITIONS
+  PIEZOFLAG_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+target_link_libraries(piezoflag_commands PUBLIC piezoflag_core piezoflag_validation
+  piezoflag_bench CLI11::CLI11)
+
 add_executable(piezoflag src/main.cpp)
-target_link_libraries(piezoflag PRIVATE piezoflag_core piezoflag_validation piezoflag_bench
-  CLI11::CLI11)
+target_link_libraries(piezoflag PRIVATE piezoflag_commands)
 
 # The configure-time half of the provenance (the git half is piezoflag_git_describe).
 string(TOUPPER "${CMAKE_BUILD_TYPE}" PIEZOFLAG_BUILD_TYPE_UPPER)

@@ -7,6 +7,7 @@
 
 #include <functional>
 
+#include "grid.hpp"
 #include "navier_stokes.hpp"
 #include "piezoflag/errors.hpp"
 #include "piezoflag/fluid_model.hpp"
@@ -36,6 +37,13 @@ std::unique_ptr<FluidModel> make_fluid_model(const FluidParams& p) {
   throw InputError(fmt::format("fluid.model = \"{}\" is vacuum: there is no fluid to build (a "
                                "structure-only run has no fluid object)",
                                to_string(p.model)));
+}
+
+void check_fluid_grid(const FluidParams& p) {
+  if (p.model != FluidModelKind::NavierStokes) return;
+  const auto periodic = [](BoundaryKind k) { return k == BoundaryKind::Periodic; };
+  fluid::build_axis(p.ns.x, p.ns.max_stretch, periodic(p.ns.boundary.left), "fluid.x");
+  fluid::build_axis(p.ns.y, p.ns.max_stretch, periodic(p.ns.boundary.bottom), "fluid.y");
 }
 
 } // namespace piezoflag

@@ -6,7 +6,7 @@
 # slow (left out of CI: `ctest -L slow`). A filter that selects no test case fails.
 file(GLOB PIEZOFLAG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(piezoflag_tests ${PIEZOFLAG_TEST_SOURCES})
-target_link_libraries(piezoflag_tests PRIVATE piezoflag_core piezoflag_validation piezoflag_bench
+target_link_libraries(piezoflag_tests PRIVATE piezoflag_commands piezoflag_core piezoflag_validation piezoflag_bench
   doctest::doctest Eigen3::Eigen OpenMP::OpenMP_CXX)
 # The fluid's unit tests reach its internals (grid, operators, solvers) directly.
 target_include_directories(piezoflag_tests PRIVATE ${PROJECT_SOURCE_DIR}/fluid

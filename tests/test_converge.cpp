@@ -8,7 +8,9 @@
 
 #include <cmath>
 
-#include "converge/converge_command.hpp"
+#include "commands/converge_command.hpp"
+#include "piezoflag/fluid_model.hpp"
+#include "config.hpp"
 #include "piezoflag/errors.hpp"
 
 using namespace piezoflag;
@@ -59,6 +61,28 @@ TEST_SUITE("converge" * piezoflag::testing::unit) {
     const auto lr = study_levels(kExamples + "/heave_cantilever_rc.toml", v, refined);
     CHECK(value_of(lr[0], "solver.rtol") == "1e-4");
     CHECK(value_of(lr[2], "solver.rtol") == "1e-6");
+  }
+
+  TEST_CASE("coarse spacings get the cells that keep the domain within the stretch limit") {
+    // h = 0.04 and 0.03 on the example: its cells scaled with h alone (138 x 110, 184 x 147)
+    // would need a growth ratio above fluid.max_stretch to reach the same range.
+    std::string refined;
+    ConvergeOptions o;
+    o.spacings = {0.04, 0.03, 0.02};
+    const auto lv = study_levels(kExamples + "/inverted_piezo_flag_re200.toml", o, refined);
+    REQUIRE(lv.size() == 3);
+    const Params base = load_case(kExamples + "/inverted_piezo_flag_re200.toml");
+    for (const Level& l : lv) {
+      std::vector<std::string> set;
+      for (const auto& [k, v] : l.assignments)
+        set.push_back(k + "=" + v);
+      const Params p = parse_case(resolved_toml(base), "base", set);
+      CHECK_NOTHROW(check_fluid_grid(p.fluid)); // every level is a case that runs
+      CHECK(p.fluid.ns.x.range == base.fluid.ns.x.range); // the same domain
+    }
+    CHECK(std::stoi(value_of(lv[0], "fluid.x.cells")) > 138);
+    CHECK(std::stoi(value_of(lv[0], "fluid.y.cells")) > 110);
+    CHECK(value_of(lv[2], "fluid.x.cells") == "275"); // a level that fits is left alone
   }
 
   TEST_CASE("bad options are input errors naming the option") {

@@ -7,7 +7,7 @@
 #include "test_helpers.hpp"
 
 #include "analysis/inductor_design.hpp"
-#include "design_command.hpp"
+#include "commands/design_command.hpp"
 #include "piezoflag/errors.hpp"
 
 #include <algorithm>

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "postprocess/run_analysis.hpp"
-#include "analyze_command.hpp"
+#include "commands/analyze_command.hpp"
 #include "model/analytic.hpp"
 #include "output/run_reader.hpp"
 #include "piezoflag/errors.hpp"

@@ -9,7 +9,7 @@
 
 #include <unistd.h>
 
-#include "analyze_command.hpp"
+#include "commands/analyze_command.hpp"
 #include "drivers/run_case.hpp"
 #include "output/run_lock.hpp"
 #include "output/run_reader.hpp"

@@ -138,4 +138,9 @@ public:
 /// structure-only run has no fluid object).
 std::unique_ptr<FluidModel> make_fluid_model(const FluidParams& p);
 
+/// The grid checks of make_fluid_model alone (cheap: no fields, no solver): InputError
+/// naming the axis's keys when its cells cannot reach the range within the stretch
+/// limit, or the uniform block does not fit. Nothing for a model without a grid.
+void check_fluid_grid(const FluidParams& p);
+
 } // namespace piezoflag

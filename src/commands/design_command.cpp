@@ -1,5 +1,5 @@
 // `piezoflag design`: the inductor guideline as text or JSON, and --verify by simulation.
-#include "design_command.hpp"
+#include "commands/design_command.hpp"
 
 #include <fmt/format.h>
 
@@ -11,11 +11,14 @@
 #include <tuple>
 #include <utility>
 
-#include "analyze_command.hpp"
+#include "commands/analyze_command.hpp"
 #include "config.hpp"
 #include "piezoflag/errors.hpp"
 #include "drivers/run_case.hpp"
 #include "drivers/structure_driver.hpp"
+#include <CLI/CLI.hpp>
+#include "commands/cli_numbers.hpp"
+#include "commands/command.hpp"
 
 namespace piezoflag {
 
@@ -562,3 +565,98 @@ int design_command(const DesignOptions& o) {
 }
 
 } // namespace piezoflag
+
+// ---------------------------------------------------------------- the command line
+
+namespace piezoflag::commands {
+
+namespace {
+
+using cli::above_up_to;
+using cli::in_open_range;
+using cli::in_range;
+using cli::non_negative;
+using cli::positive;
+
+/// `design --beta B --omega-s W | --resistance ... [--verify CASE]`.
+struct DesignCommand final : Command {
+  CLI::App* cmd = nullptr;
+  bool chosen() const override { return static_cast<bool>(*cmd); }
+  DesignOptions opt;
+
+  void add(CLI::App& app) override {
+    cmd = app.add_subcommand(
+        "design", "the paper's inductor guideline (eqs 4.4-4.7): does an inductor help this "
+                  "load, and which one; --verify CASE checks it by simulation");
+    // optional<>: an option not given stays empty, so the command can tell the forms apart
+    const auto into = [](auto& dst) { return [&dst](const auto& v) { dst = v; }; };
+    // The magnitudes are bounded so that the guideline's products and quotients of them
+    // stay far from overflow (1e100^3 is finite).
+    const auto magnitude = [] { return in_range(1e-100, 1e100); };
+    cmd->add_option_function<double>("--beta", into(opt.beta), "load beta = R C U / L (> 0)")
+        ->check(in_range(1e-6, 1e6)); // as circuit.beta
+    cmd->add_option_function<double>(
+           "--omega-s", into(opt.omega_s),
+           "frequency of the pure mechanical flag (alpha = 0), units U/L (> 0)")
+        ->check(above_up_to(0, 1e4)); // as the case's frequencies
+    cmd->add_option_function<double>("--omega-s-si", into(opt.omega_s_si),
+                                     "the same in rad/s (dimensional form)")
+        ->check(magnitude());
+    cmd->add_option_function<double>("--resistance", into(opt.resistance), "R (ohm)")
+        ->check(magnitude());
+    cmd->add_option_function<double>("--capacitance", into(opt.capacitance),
+                                     "C, the patch pair's total capacitance (F)")
+        ->check(magnitude());
+    cmd->add_option_function<double>("--length", into(opt.length), "L, flag length (m)")
+        ->check(magnitude());
+    cmd->add_option_function<double>("--speed", into(opt.speed), "U, flow speed (m/s)")
+        ->check(magnitude());
+    cmd->add_flag("--json", opt.json, "print one JSON object");
+    cmd->add_option("--verify", opt.verify_case,
+                    "run CASE.toml at omega0 = 0 (RC) and around the recommendation");
+    cmd->add_option_function<std::string>("--out", into(opt.out),
+                                          "--verify: parent of the run directories "
+                                          "(default design_verify)");
+    cmd->add_option_function<int>("--points", into(opt.points),
+                                  "--verify: inductor runs (default 7)")
+        ->check(in_range(1, 1000));
+    cmd->add_option("--set", opt.overrides, "--verify: override a key of every run");
+    cmd->add_flag("-q,--quiet", opt.quiet, "--verify: no progress lines on stderr");
+    cmd->add_option("--interface", opt.interface,
+                    "rlc (default: the inductor guideline) or rectifier (the optimum DC load "
+                    "of a diode bridge and storage capacitor, docs/circuits.md)");
+    cmd->add_option_function<double>("--storage", into(opt.storage),
+                                     "--interface rectifier: C_s / C_e (default 100)")
+        ->check(in_range(1e-6, 1e6));
+  }
+  int execute() override {
+    check_derived_load();
+    return design_command(opt);
+  }
+  /// The non-dimensional load and frequency the dimensional form makes (beta = R C U / L,
+  /// omega_s = omega_s_si L / U) must be finite and within the case keys' ranges
+  /// (circuit.beta in [1e-6, 1e6]): each input within its own range can still overflow.
+  void check_derived_load() const {
+    if (opt.resistance && opt.capacitance && opt.length && opt.speed) {
+      const double beta = *opt.resistance * *opt.capacitance * *opt.speed / *opt.length;
+      if (!(beta >= 1e-6 && beta <= 1e6))
+        throw InputError(fmt::format(
+            "--resistance {:g} --capacitance {:g} --speed {:g} --length {:g} give beta = R C U / "
+            "L = {:g}; allowed 1e-6 <= beta <= 1e6 (as circuit.beta)",
+            *opt.resistance, *opt.capacitance, *opt.speed, *opt.length, beta));
+      if (opt.omega_s_si) {
+        const double w = *opt.omega_s_si * *opt.length / *opt.speed;
+        if (!(w > 0 && w <= 1e4))
+          throw InputError(fmt::format("--omega-s-si {:g} gives omega_s = {:g} (units U/L); "
+                                       "allowed 0 < omega_s <= 1e4",
+                                       *opt.omega_s_si, w));
+      }
+    }
+  }
+};
+
+} // namespace
+
+std::unique_ptr<Command> make_design_command() { return std::make_unique<DesignCommand>(); }
+
+} // namespace piezoflag::commands

@@ -1,4 +1,4 @@
-#include "converge/converge_command.hpp"
+#include "commands/converge_command.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,8 +14,12 @@
 #include "output/atomic_file.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
+#include "piezoflag/fluid_model.hpp"
 #include "sweep/sweep_file.hpp"
 #include "sweep/sweep_runner.hpp"
+#include <CLI/CLI.hpp>
+#include "commands/cli_numbers.hpp"
+#include "commands/command.hpp"
 
 #ifndef PIEZOFLAG_SCRIPTS_DIR
 #define PIEZOFLAG_SCRIPTS_DIR "scripts"
@@ -110,6 +114,43 @@ void add_axis(Level& lv, const char* axis, const GridAxisParams& a, double facto
       fmt::format("{}", static_cast<int>(std::ceil(a.cells * factor - 1e-9))));
 }
 
+/// The level's case: the base case with its assignments. InputError as the case file's.
+Params level_case(const Params& p, const Level& lv) {
+  std::vector<std::string> overrides;
+  for (const auto& [key, value] : lv.assignments)
+    overrides.push_back(key + "=" + value);
+  Params q = parse_case(resolved_toml(p), "the base case", overrides);
+  check_fluid_grid(q.fluid);
+  return q;
+}
+
+/// A coarser level scales its cells down with h, and the stretched part outside the
+/// uniform block may then need a growth ratio above fluid.max_stretch to reach the same
+/// domain: the axis's cells are raised (the domain and the block kept) until the case
+/// accepts them. Refused up front, naming the spacing, when no count up to four times the
+/// scaled one does, or when the level is bad input for another reason.
+void fit_cells_to_stretch(const Params& p, Level& lv) {
+  for (int tries = 0;; ++tries) {
+    try {
+      level_case(p, lv);
+      return;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      std::string* cells = nullptr;
+      for (auto& [key, value] : lv.assignments)
+        if ((key == "fluid.x.cells" || key == "fluid.y.cells") &&
+            m.find(key + " = " + value) != std::string::npos &&
+            m.find("stretching ratio") != std::string::npos)
+          cells = &value;
+      if (!cells || tries > 400)
+        throw InputError(fmt::format("converge: the level h = {:g} is not a valid case: {}",
+                                     lv.h, m));
+      const int n = std::stoi(*cells);
+      *cells = fmt::format("{}", n + std::max(1, n / 50));
+    }
+  }
+}
+
 std::vector<Level> grid_levels(const Params& p, std::vector<double> spacings) {
   const NavierStokesParams& ns = p.fluid.ns;
   const double h0 = ns.x.spacing > 0 ? ns.x.spacing : (ns.x.range[1] - ns.x.range[0]) / ns.x.cells;
@@ -128,6 +169,7 @@ std::vector<Level> grid_levels(const Params& p, std::vector<double> spacings) {
           fmt::format("{}",
                       std::max(4, static_cast<int>(std::lround(p.flag.n_segments * factor)))));
     if (ns.dt > 0) lv.assignments.emplace_back("fluid.dt", format_value(ns.dt / factor));
+    fit_cells_to_stretch(p, lv);
     levels.push_back(lv);
   }
   return levels;
@@ -429,3 +471,50 @@ int converge_command(const fs::path& case_file, const ConvergeOptions& opt) {
 }
 
 } // namespace piezoflag::converge
+
+// ---------------------------------------------------------------- the command line
+
+namespace piezoflag::commands {
+
+namespace {
+
+using cli::above_up_to;
+using cli::in_open_range;
+using cli::in_range;
+using cli::non_negative;
+using cli::positive;
+
+/// `converge CASE [--out DIR] [-j N] [--spacings h1,h2,h3 | --vary KEY=v1,v2,v3] [--set K=V]`.
+struct ConvergeCommand final : Command {
+  CLI::App* cmd = nullptr;
+  bool chosen() const override { return static_cast<bool>(*cmd); }
+  std::string file;
+  converge::ConvergeOptions opt;
+
+  void add(CLI::App& app) override {
+    cmd = app.add_subcommand(
+        "converge", "run a case at three or more resolutions (a resumable sweep) and report "
+                    "the observed order, the Richardson value and the GCI band of each result");
+    cmd->add_option("case_file", file, "case file (TOML)")->required();
+    cmd->add_option("--out", opt.out, "study directory (default: converge_<case stem>)");
+    cmd->add_option("-j,--jobs", opt.jobs, "parallel runs (default: the cores)")
+        ->check(in_range(1, 1024));
+    cmd->add_option("--spacings", opt.spacings,
+                    "grid spacings h (default: the case's h, h/sqrt2, h/2); cells, "
+                    "flag.n_segments and a fixed fluid.dt follow")
+        ->delimiter(',')
+        ->check(positive());
+    cmd->add_option("--vary", opt.vary,
+                    "KEY=v1,v2,v3: refine one key instead (e.g. flag.n_segments, "
+                    "coupling.rtol, fluid.cfl; counts are taken as h = 1/value)");
+    cmd->add_option("--set", opt.set, "KEY=VALUE override of every level (repeatable)");
+    cmd->add_flag("!--no-plot", opt.plot, "skip scripts/plot_converge.py");
+  }
+  int execute() override { return converge::converge_command(file, opt); }
+};
+
+} // namespace
+
+std::unique_ptr<Command> make_converge_command() { return std::make_unique<ConvergeCommand>(); }
+
+} // namespace piezoflag::commands
