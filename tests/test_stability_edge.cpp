@@ -10,6 +10,11 @@
 
 #include "config.hpp"
 #include "config/run_budget.hpp"
+#include "drivers/fsi_driver.hpp"
+#include "output/run_reader.hpp"
+
+#include <cmath>
+#include <filesystem>
 
 using namespace piezoflag;
 
@@ -67,6 +72,49 @@ TEST_SUITE("stability_edge" * piezoflag::testing::unit) {
     CHECK(stability_warnings(load_case(std::string(PIEZOFLAG_EXAMPLES_DIR) +
                                        "/inverted_piezo_flag_re200_fitted.toml"))
               .empty());
+  }
+
+  TEST_CASE("the edge met as the run goes warns when it was held, not when it was crossed briefly") {
+    const Params p = load_case(kFlag);
+    CouplingCost cost;
+    cost.max_feedback_dt2 = 15.5, cost.max_feedback_dt2_at = 0.0088;
+    // The example at CFL 0.8 to t = 40 (measured): 8% of its steps, most in the start-up,
+    // and its results within 0.1% of the run held below the edge: no warning.
+    cost.fluid_steps = 14900, cost.steps_above_feedback_edge = 1232;
+    CHECK(running_edge_warning(p, cost, {}).empty());
+    // The Huang flag at CFL 0.5 (955 of 1106 steps; its p2p came out 6% high) warns, with
+    // the numbers; a closed box above the edge in every step too.
+    cost.fluid_steps = 1106, cost.steps_above_feedback_edge = 955;
+    const std::string w = running_edge_warning(p, cost, {});
+    CHECK(w.find("955 of 1106 fluid steps") != std::string::npos);
+    cost.fluid_steps = 36, cost.steps_above_feedback_edge = 36;
+    CHECK_FALSE(running_edge_warning(p, cost, {}).empty());
+    // Fewer than 20 steps are a start, whatever their share; a warning before the run
+    // that named the gain is not repeated.
+    cost.fluid_steps = 19, cost.steps_above_feedback_edge = 19;
+    CHECK(running_edge_warning(p, cost, {}).empty());
+    cost.fluid_steps = 36, cost.steps_above_feedback_edge = 36;
+    CHECK(running_edge_warning(p, cost, {"stability edge: |coupling.feedback_a| dt^2 = 9"}).empty());
+  }
+
+  TEST_CASE("the example's crossings of the edge are harmless, as measured: no warning") {
+    // docs/data/feedback_edge_section4.csv (scripts/feedback_edge_study.sh): the example
+    // as shipped against the same case held below the edge, to t = 40.
+    const auto file = std::filesystem::path(PIEZOFLAG_EXAMPLES_DIR).parent_path() / "docs" /
+                      "data" / "feedback_edge_section4.csv";
+    const output::TimeSeriesTable t = output::TimeSeriesTable::read(file);
+    const auto& steps = t.column("fluid_steps");
+    const auto& above = t.column("steps_above_edge");
+    REQUIRE(t.rows() == 2);
+    CHECK(above[1] == 0);          // the reference never crossed the edge
+    CHECK(above[0] >= 20);         // the example did, in more than a start's few steps
+    CHECK(above[0] / steps[0] < kEdgeFraction); // ... and the rule lets it pass
+    // Within the sampling error of Cp, and 0.1% in omega and p2p.
+    const auto& cp = t.column("cp");
+    const auto& se = t.column("cp_stderr");
+    CHECK(std::abs(cp[0] - cp[1]) < 2 * std::hypot(se[0], se[1]));
+    CHECK(std::abs(t.column("omega")[0] / t.column("omega")[1] - 1) < 1e-3);
+    CHECK(std::abs(t.column("p2p")[0] / t.column("p2p")[1] - 1) < 1e-3);
   }
 
   TEST_CASE("a structure-only case has no fluid step and no grid to warn about") {

@@ -23,26 +23,30 @@ namespace piezoflag {
 
 namespace {
 
-/// The feedback's stability edge as the run met it, when the warning before the run could
-/// not say it (a flow that starts at rest has no step to judge in advance). A few steps
-/// above it do not make a runaway: the first steps of a uniform start are as long as the
-/// free stream allows (the Huang flag's first: |a| dt^2 = 11) until the flow past the flag
-/// shortens them; so it takes kEdgeSteps of them.
+/// A few steps above the edge do not make a runaway: the first steps of a uniform start
+/// are as long as the free stream allows (the Huang flag's first: |a| dt^2 = 11) until the
+/// flow past the flag shortens them; so it takes kEdgeSteps of them.
 constexpr long kEdgeSteps = 20;
+
+} // namespace
 
 std::string running_edge_warning(const Params& p, const CouplingCost& cost,
                                  const std::vector<std::string>& before) {
   if (cost.steps_above_feedback_edge < kEdgeSteps) return {};
+  if (double(cost.steps_above_feedback_edge) < kEdgeFraction * double(cost.fluid_steps)) return {};
   for (const std::string& w : before)
     if (w.find("coupling.feedback_a") != std::string::npos) return {};
   const double dt = std::sqrt(cost.max_feedback_dt2 / std::abs(p.coupling.feedback_a));
   return fmt::format(
       "stability edge met during the run: |coupling.feedback_a| dt^2 was above {:g} in {} of "
-      "{} fluid steps, at most {:.3g} at t = {:.4g} (fluid step {:.3g}); the feedback has run "
-      "away on soft flags there: lower |coupling.feedback_a|, fluid.cfl or set fluid.dt",
+      "{} fluid steps, at most {:.3g} at t = {:.4g} (fluid step {:.3g}); held above the edge "
+      "the feedback has run away or oscillated on soft flags: lower |coupling.feedback_a|, "
+      "fluid.cfl or set fluid.dt",
       kFeedbackEdge, cost.steps_above_feedback_edge, cost.fluid_steps, cost.max_feedback_dt2,
       cost.max_feedback_dt2_at, dt);
 }
+
+namespace {
 
 /// The first flag's Sample from its columns of a row (columns 4.. in sample order).
 Sample sample_from_row(const std::vector<double>& r) {

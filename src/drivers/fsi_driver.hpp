@@ -58,6 +58,19 @@ struct FsiControl {
   std::filesystem::path records;
 };
 
+/// A run that crossed the feedback's stability edge in earnest warns of it when it ends:
+/// in at least this fraction of its fluid steps (docs/reliability.md "Stability edge").
+/// Measured on both sides: the section 4 example at CFL 0.8 crosses it in 8% of its steps
+/// (1232 of 14900 to t = 40, most in the start-up) and lands within 0.1% of the same run
+/// held below the edge in omega, p2p and Cp; the Huang flag at CFL 0.5 crossed it in 86%
+/// and its tip p2p came out 6% high.
+inline constexpr double kEdgeFraction = 0.25;
+
+/// The warning of a run that met the feedback's edge as it ran ("" when it did not, in at
+/// least kEdgeFraction of its steps and 20 of them, or when `before` already warned of it).
+std::string running_edge_warning(const Params& p, const CouplingCost& cost,
+                                 const std::vector<std::string>& before);
+
 /// timeseries.csv columns of a coupled case (coupled_columns).
 std::vector<std::string> fsi_columns(const Params& p);
 

@@ -230,6 +230,10 @@ nlohmann::json coupled_summary(const Params& p, const CoupledRecord& out,
                {"ms_per_step_structure", 1e3 * out.cost.structure_seconds / steps},
                {"ms_per_step_forcing", 1e3 * out.cost.forcing_seconds / steps},
                {"wall_seconds", out.wall_seconds}};
+  // How the run met the feedback's stability edge, warned about or not: the record.
+  j["feedback_edge"] = {{"steps_above", out.cost.steps_above_feedback_edge},
+                        {"max_a_dt2", out.cost.max_feedback_dt2},
+                        {"max_at", out.cost.max_feedback_dt2_at}};
   j["wall_time"] = out.wall_seconds;
   j["provenance"] = provenance();
   return j;
