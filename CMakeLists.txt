@@ -284,17 +284,33 @@ const char* const compiler = R"bi(@PIEZOFLAG_COMPILER_TEXT@)bi";
 
 # --- install: the program, the libraries as piezoflag:: targets, their headers, the package config
 # (find_package(piezoflag)) and the scripts (docs/user-guide.md "Building and installing").
-set(PIEZOFLAG_EXPORTED types structure fluid analysis model coupling config io core provenance)
+# Each library is a component of the package, with its own export set and targets file
+# (lib/cmake/piezoflag/piezoflag_<component>Targets.cmake), so that
+# find_package(piezoflag COMPONENTS structure) loads structure's targets and finds only the
+# packages they link. The executable is the component `program`. The list is in dependency
+# order: a component after those it links (cmake/package_components.cmake checks it).
+set(PIEZOFLAG_EXPORTED types structure fluid provenance analysis model coupling config io core)
+set(PIEZOFLAG_COMPONENTS ${PIEZOFLAG_EXPORTED} program)
+set(PIEZOFLAG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/piezoflag)
+set(PIEZOFLAG_INSTALL_SCRIPTSDIR ${CMAKE_INSTALL_DATADIR}/piezoflag)
 foreach(lib IN LISTS PIEZOFLAG_EXPORTED)
   set_target_properties(piezoflag_${lib} PROPERTIES EXPORT_NAME ${lib})
   add_library(piezoflag::${lib} ALIAS piezoflag_${lib})
 endforeach()
-list(TRANSFORM PIEZOFLAG_EXPORTED PREPEND piezoflag_ OUTPUT_VARIABLE PIEZOFLAG_EXPORTED_TARGETS)
-install(TARGETS piezoflag ${PIEZOFLAG_EXPORTED_TARGETS}
-  EXPORT piezoflagTargets
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+foreach(comp IN LISTS PIEZOFLAG_COMPONENTS)
+  if(comp STREQUAL "program")
+    set(target piezoflag)
+  else()
+    set(target piezoflag_${comp})
+  endif()
+  install(TARGETS ${target}
+    EXPORT piezoflag_${comp}Targets
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT piezoflag_${comp}Targets NAMESPACE piezoflag::
+    DESTINATION ${PIEZOFLAG_INSTALL_CMAKEDIR})
+endforeach()
 install(DIRECTORY include/piezoflag DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY structure/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/piezoflag/structure
@@ -302,11 +318,13 @@ install(DIRECTORY structure/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/piezoflag/s
 install(DIRECTORY src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/piezoflag
   FILES_MATCHING PATTERN "*.hpp"
   PATTERN "validation" EXCLUDE PATTERN "bench" EXCLUDE PATTERN "types" EXCLUDE)
-set(PIEZOFLAG_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/piezoflag)
-set(PIEZOFLAG_INSTALL_SCRIPTSDIR ${CMAKE_INSTALL_DATADIR}/piezoflag)
 install(DIRECTORY scripts/ DESTINATION ${PIEZOFLAG_INSTALL_SCRIPTSDIR}
   USE_SOURCE_PERMISSIONS PATTERN "__pycache__" EXCLUDE PATTERN "*.pyc" EXCLUDE)
-install(EXPORT piezoflagTargets NAMESPACE piezoflag:: DESTINATION ${PIEZOFLAG_INSTALL_CMAKEDIR})
+# What each component links, read from the targets above (the executable exports no links).
+include(cmake/package_components.cmake)
+piezoflag_component_table(PIEZOFLAG_COMPONENT_TABLE ${PIEZOFLAG_EXPORTED})
+string(APPEND PIEZOFLAG_COMPONENT_TABLE
+  "set(_piezoflag_program_components)\nset(_piezoflag_program_packages)\n")
 configure_package_config_file(cmake/piezoflagConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/piezoflagConfig.cmake
   INSTALL_DESTINATION ${PIEZOFLAG_INSTALL_CMAKEDIR}

@@ -2,14 +2,19 @@
 // an arc with a resistive circuit, advanced a little with IDA. It must keep its
 // length (the constraint) and its energy balance: e_mech + e_elec + w_r + w_damp - w_in
 // stays at its initial value, the resistor takes energy out (w_r > 0).
+// Built against piezoflag::structure alone, and with CONSUMER_PROVENANCE against the
+// whole package, where it also prints the provenance line (piezoflag::provenance).
 #include <beam.hpp>
 #include <initial_shape.hpp>
 #include <integrator.hpp>
-#include <util/provenance.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
+
+#ifdef CONSUMER_PROVENANCE
+#include <util/provenance.hpp>
+#endif
 
 using namespace piezoflag;
 
@@ -45,9 +50,12 @@ int main() {
   integ->advance_to(t_end);
   const double b1 = balance(s1);
   const double drift = std::abs(b1 - b0) / std::abs(b0);
-  std::printf("%s\nt = %g, steps %ld, energy %.12g -> %.12g (drift %.2e), w_r %.3e, "
+#ifdef CONSUMER_PROVENANCE
+  std::printf("%s\n", version_line().c_str());
+#endif
+  std::printf("t = %g, steps %ld, energy %.12g -> %.12g (drift %.2e), w_r %.3e, "
               "constraint %.2e\n",
-              version_line().c_str(), integ->time(), static_cast<long>(integ->stats().steps),
+              integ->time(), static_cast<long>(integ->stats().steps),
               b0, b1, drift, integ->w_r(), s1.constraint_err);
   const bool ok = integ->time() >= t_end && drift < 1e-4 && integ->w_r() > 0 &&
                   s1.constraint_err < 1e-6;
