@@ -14,12 +14,13 @@ namespace {
 
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-// cross(A, B) = A^T J B with J = [[0, 1], [-1, 0]].
-double J(int a, int b) { return a == b ? 0.0 : (a == 0 ? 1.0 : -1.0); }
+// cross(A, B) = A^T J B with J = [[0, 1], [-1, 0]]: cross_entry(a, b) = J_ab.
+double cross_entry(int a, int b) { return a == b ? 0.0 : (a == 0 ? 1.0 : -1.0); }
 
-// Coefficients of the stencil nodes (km, k, kp) in A = X_k - X_km and B = X_kp - X_k.
-constexpr double kCoefA[3] = {-1.0, 1.0, 0.0};
-constexpr double kCoefB[3] = {0.0, -1.0, 1.0};
+// Weights of the stencil nodes (km, k, kp) in the backward difference A = X_k - X_km
+// and the forward difference B = X_kp - X_k.
+constexpr double kBackwardDiff[3] = {-1.0, 1.0, 0.0};
+constexpr double kForwardDiff[3] = {0.0, -1.0, 1.0};
 
 } // namespace
 
@@ -103,10 +104,10 @@ void Beam::build_circuits() {
     for (int i = 0; i < L.n_curv; ++i) {
       BeamCircuit c;
       c.alpha = circuit_.alpha;
-      c.ak = circuit_.alpha * sk;
+      c.alpha_sqrt_k = circuit_.alpha * sk;
       c.beta = circuit_.beta;
       c.inv_beta = 1.0 / circuit_.beta;
-      c.w02 = circuit_.omega0 * circuit_.omega0;
+      c.omega0_sq = circuit_.omega0 * circuit_.omega0;
       c.inductor = circuit_.has_inductor();
       c.length = curv_[i].weight;
       c.taps = {{i, curv_[i].weight, 1.0}};
@@ -119,17 +120,17 @@ void Beam::build_circuits() {
     base.electrode = static_cast<int>(e);
     base.segment = ep.kind == ElectrodeKind::Segment;
     base.alpha = ep.alpha;
-    base.ak = ep.alpha * sk;
+    base.alpha_sqrt_k = ep.alpha * sk;
     base.beta = ep.beta;
     base.inv_beta = 1.0 / ep.beta;
-    base.w02 = ep.omega0 * ep.omega0;
+    base.omega0_sq = ep.omega0 * ep.omega0;
     base.inductor = ep.has_inductor();
     if (ep.is_rectifier()) {
       base.rectifier = true;
       base.inv_beta = 0.0; // no resistor across the electrode: the bridge is its load
       base.gamma = ep.storage;
       base.inv_beta_load = 1.0 / ep.load_beta;
-      base.vf2 = 2.0 * ep.diode_drop;
+      base.bridge_drop = 2.0 * ep.diode_drop;
     }
     std::vector<BeamCircuit::Tap> taps;
     for (int i = 0; i < L.n_curv; ++i) {
@@ -180,7 +181,7 @@ void Beam::build_circuits() {
       taps_of_[tap.node].push_back({static_cast<int>(c), static_cast<int>(t)});
       if (!circuits_[c].segment) cont_a2[tap.node] += circuits_[c].alpha * circuits_[c].alpha * tap.share;
     }
-  // M_i = K Lambda_i - sum ak (Q - ak Lambda_i) share over continuous taps: dM/dLambda
+  // M_i = K Lambda_i - sum alpha_sqrt_k (Q - alpha_sqrt_k Lambda_i) share over continuous taps: dM/dLambda
   // = K (1 + sum alpha^2 share), which is K (1 + alpha^2) for the shorthand, bit for bit.
   kc_.resize(L.n_curv);
   for (int i = 0; i < L.n_curv; ++i)
@@ -224,18 +225,18 @@ void Beam::compute_forces(BeamKinematics& kin, const double* y) const {
     f.setZero();
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
-    kin.cvolt[c] = bc.segment ? y[bc.volt] : y[bc.q] - bc.ak * kin.lambda[bc.taps[0].node];
+    kin.cvolt[c] = bc.segment ? y[bc.volt] : y[bc.q] - bc.alpha_sqrt_k * kin.lambda[bc.taps[0].node];
     kin.cvdc[c] = bc.rectifier ? y[bc.vdc] : 0.0;
     kin.cdiode[c] = bc.rectifier ? diode_current(static_cast<int>(c), kin) : 0.0;
   }
   for (std::size_t i = 0; i < curv_.size(); ++i) {
     // The moment's piezoelectric part; a fully covered node's share is exactly 1, so the
-    // shorthand's single term is ak v, as it always was.
+    // shorthand's single term is alpha_sqrt_k v, as it always was.
     double piezo = 0.0, widest = 0.0;
     kin.volt[i] = 0.0;
     for (const auto& [c, t] : taps_of_[i]) {
       const BeamCircuit& bc = circuits_[c];
-      piezo += bc.ak * kin.cvolt[c] * bc.taps[t].share;
+      piezo += bc.alpha_sqrt_k * kin.cvolt[c] * bc.taps[t].share;
       if (bc.taps[t].weight > widest) {
         widest = bc.taps[t].weight;
         kin.volt[i] = kin.cvolt[c];
@@ -332,13 +333,13 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
       // blocking: no current, Q' = 0; conducting (s = +-1): V = s (V_dc + 2 V_f), and the
       // current -Q' (per length of electrode) charges C_s through the bridge.
       const int m = bridge_mode_[c];
-      r[bc.q] = m == 0 ? yp[bc.q] : v - m * (y[bc.vdc] + bc.vf2);
+      r[bc.q] = m == 0 ? yp[bc.q] : v - m * (y[bc.vdc] + bc.bridge_drop);
       r[bc.vdc] = bc.gamma * yp[bc.vdc] + y[bc.vdc] * bc.inv_beta_load + m * yp[bc.q];
     } else {
-      r[bc.q] = yp[bc.q] + v * bc.inv_beta + bc.w02 * phi;
+      r[bc.q] = yp[bc.q] + v * bc.inv_beta + bc.omega0_sq * phi;
     }
     if (bc.inductor) r[bc.phi] = yp[bc.phi] - v;
-    if (bc.segment) r[bc.volt] = y[bc.volt] - y[bc.q] + bc.ak * segment_mean_curvature(bc, kin);
+    if (bc.segment) r[bc.volt] = y[bc.volt] - y[bc.q] + bc.alpha_sqrt_k * segment_mean_curvature(bc, kin);
   }
 }
 
@@ -358,9 +359,9 @@ double Beam::diode_current(int c, const BeamKinematics& kin) const {
   const BeamCircuit& bc = circuits_[c];
   const int m = bridge_mode_[c];
   if (m == 0) return 0.0;
-  // From the conducting equations: V_dc' = -(V_dc/beta_L + s ak Theta'/l) / (1 + gamma) and
-  // -Q' = -(ak Theta'/l + s V_dc'), so s (-Q') = (V_dc/beta_L - gamma s ak Theta'/l)/(1 + gamma).
-  const double th = bc.ak * segment_mean_curvature_rate(bc, kin);
+  // From the conducting equations: V_dc' = -(V_dc/beta_L + s alpha_sqrt_k Theta'/l) / (1 + gamma) and
+  // -Q' = -(alpha_sqrt_k Theta'/l + s V_dc'), so s (-Q') = (V_dc/beta_L - gamma s alpha_sqrt_k Theta'/l)/(1 + gamma).
+  const double th = bc.alpha_sqrt_k * segment_mean_curvature_rate(bc, kin);
   return (kin.cvdc[c] * bc.inv_beta_load - bc.gamma * m * th) / (1.0 + bc.gamma);
 }
 
@@ -377,7 +378,7 @@ void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, i
   const double eta = flag_.damping;
   const BeamLayout& L = layout_;
   const double inv_ds3 = 1.0 / (ds_ * ds_ * ds_);
-  // Bending: F_p = -sum_i w_i M_i dLambda_i/dX_p, M_i = Kc Lambda_i - ak Q_i.
+  // Bending: F_p = -sum_i w_i M_i dLambda_i/dX_p, M_i = Kc Lambda_i - alpha_sqrt_k Q_i.
   for (int i = 0; i < L.n_curv; ++i) {
     const CurvNode& c = curv_[i];
     const double Kc = kc_[i];
@@ -399,7 +400,7 @@ void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, i
             if (fq < 0) continue;
             double d2 = 0.0;
             if (curved_both)
-              d2 = hs * (kCoefA[m1] * kCoefB[m2] * J(a, b) + kCoefB[m1] * kCoefA[m2] * J(b, a));
+              d2 = hs * (kBackwardDiff[m1] * kForwardDiff[m2] * cross_entry(a, b) + kForwardDiff[m1] * kBackwardDiff[m2] * cross_entry(b, a));
             double dF =
                 -c.weight * (Kc * kin.grad[i][m1][a] * kin.grad[i][m2][b] + kin.moment[i] * d2);
             if (eta > 0) {
@@ -410,7 +411,7 @@ void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, i
                   for (int cc = 0; cc < 2; ++cc)
                     drate +=
                         hs *
-                        (kCoefA[m2] * kCoefB[m3] * J(b, cc) + kCoefB[m2] * kCoefA[m3] * J(cc, b)) *
+                        (kBackwardDiff[m2] * kForwardDiff[m3] * cross_entry(b, cc) + kForwardDiff[m2] * kBackwardDiff[m3] * cross_entry(cc, b)) *
                         kin.V[c.stencil[m3]][cc];
               dF -= c.weight * eta * kin.grad[i][m1][a] * drate;
               const double dFv = -c.weight * eta * kin.grad[i][m1][a] * kin.grad[i][m2][b];
@@ -421,7 +422,7 @@ void Beam::push_force_jacobian(const BeamKinematics& kin, int row0, int col_x, i
         }
         for (const auto& [ci, t] : taps_of_[i]) {
           const BeamCircuit& bc = circuits_[ci];
-          const double dF = -rs * bc.taps[t].weight * bc.ak * kin.grad[i][m1][a];
+          const double dF = -rs * bc.taps[t].weight * bc.alpha_sqrt_k * kin.grad[i][m1][a];
           if (bc.segment) {
             if (col_volt < 0)
               throw std::logic_error("push_force_jacobian: segment electrodes need a voltage column");
@@ -521,7 +522,7 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
       }
     }
   }
-  // Circuit: Q' + v/beta + omega0^2 phi, phi' - v, with v = Q - ak Lambda(X).
+  // Circuit: Q' + v/beta + omega0^2 phi, phi' - v, with v = Q - alpha_sqrt_k Lambda(X).
   for (const BeamCircuit& c : circuits_) {
     if (c.rectifier) {
       const int m = bridge_mode_[&c - circuits_.data()];
@@ -533,32 +534,32 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
       Jm.add(c.volt, c.volt, 1.0);
       Jm.add(c.volt, c.q, -1.0);
       for (const auto& t : c.taps)
-        push_voltage_gradient(kin, t.node, c.volt, L.x, c.ak * t.weight / c.length, Jm);
+        push_voltage_gradient(kin, t.node, c.volt, L.x, c.alpha_sqrt_k * t.weight / c.length, Jm);
       continue;
     }
     if (c.segment) {
-      // Q' + V/beta + w02 phi, phi' - V, V - Q + ak Theta/l
+      // Q' + V/beta + omega0_sq phi, phi' - V, V - Q + alpha_sqrt_k Theta/l
       Jm.add(c.q, c.q, cj);
       Jm.add(c.q, c.volt, c.inv_beta);
       if (c.inductor) {
-        Jm.add(c.q, c.phi, c.w02);
+        Jm.add(c.q, c.phi, c.omega0_sq);
         Jm.add(c.phi, c.phi, cj);
         Jm.add(c.phi, c.volt, -1.0);
       }
       Jm.add(c.volt, c.volt, 1.0);
       Jm.add(c.volt, c.q, -1.0);
       for (const auto& t : c.taps)
-        push_voltage_gradient(kin, t.node, c.volt, L.x, c.ak * t.weight / c.length, Jm);
+        push_voltage_gradient(kin, t.node, c.volt, L.x, c.alpha_sqrt_k * t.weight / c.length, Jm);
       continue;
     }
     const int i = c.taps[0].node;
     Jm.add(c.q, c.q, cj + c.inv_beta);
-    if (c.inductor) Jm.add(c.q, c.phi, c.w02);
-    push_voltage_gradient(kin, i, c.q, L.x, -c.ak * c.inv_beta, Jm);
+    if (c.inductor) Jm.add(c.q, c.phi, c.omega0_sq);
+    push_voltage_gradient(kin, i, c.q, L.x, -c.alpha_sqrt_k * c.inv_beta, Jm);
     if (c.inductor) {
       Jm.add(c.phi, c.phi, cj);
       Jm.add(c.phi, c.q, -1.0);
-      push_voltage_gradient(kin, i, c.phi, L.x, c.ak, Jm);
+      push_voltage_gradient(kin, i, c.phi, L.x, c.alpha_sqrt_k, Jm);
     }
   }
   Jm.end();
@@ -648,7 +649,7 @@ double Beam::resistor_power(const BeamKinematics& kin) const {
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
     if (bc.rectifier) // the DC load and the two conducting diodes
-      p += bc.length * (kin.cvdc[c] * kin.cvdc[c] * bc.inv_beta_load + bc.vf2 * kin.cdiode[c]);
+      p += bc.length * (kin.cvdc[c] * kin.cvdc[c] * bc.inv_beta_load + bc.bridge_drop * kin.cdiode[c]);
     else
       p += bc.length * kin.cvolt[c] * kin.cvolt[c] * bc.inv_beta;
   }
@@ -680,7 +681,7 @@ std::vector<double> Beam::electrode_values(const BeamKinematics& kin, const doub
       const double vdc = kin.cvdc[c];
       v.insert(v.end(), {vdc, bc.length * vdc * vdc * bc.inv_beta_load,
                          0.5 * bc.length * bc.gamma * vdc * vdc,
-                         bc.length * bc.vf2 * kin.cdiode[c]});
+                         bc.length * bc.bridge_drop * kin.cdiode[c]});
     }
   }
   return v;
@@ -691,7 +692,7 @@ void Beam::bridge_roots(const BeamKinematics& kin, double* g) const {
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
     if (!bc.rectifier) continue;
-    const double v = kin.cvolt[c], lim = kin.cvdc[c] + bc.vf2;
+    const double v = kin.cvolt[c], lim = kin.cvdc[c] + bc.bridge_drop;
     // A blocking bridge's roots sit a hair (1e-12 of the scale) beyond the threshold, so a
     // bridge that has just stopped conducting, or starts at V = V_dc = 0, is not at a root.
     const double eps = 1e-12 * (1.0 + std::abs(lim));
@@ -758,14 +759,14 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
     if (!bc.rectifier) continue;
     const int m = bridge_mode_[c];
     const double vdc = y[bc.vdc];
-    const double th = bc.ak * segment_mean_curvature_rate(bc, kin);
+    const double th = bc.alpha_sqrt_k * segment_mean_curvature_rate(bc, kin);
     if (m == 0) {
       yp[bc.q] = 0.0;
       yp[bc.vdc] = -vdc * bc.inv_beta_load / bc.gamma;
     } else {
-      const double v = m * (vdc + bc.vf2);
+      const double v = m * (vdc + bc.bridge_drop);
       y[bc.volt] = v;
-      y[bc.q] = v + bc.ak * segment_mean_curvature(bc, kin);
+      y[bc.q] = v + bc.alpha_sqrt_k * segment_mean_curvature(bc, kin);
       yp[bc.vdc] = -(vdc * bc.inv_beta_load + m * th) / (1.0 + bc.gamma);
       yp[bc.q] = th + m * yp[bc.vdc];
     }
@@ -867,13 +868,13 @@ Sample Beam::diagnostics(const BeamKinematics& kin, const double* y) const {
       gravity -= m * flag_.froude * flag_.gravity_direction[a] * kin.X[k][a];
     }
   double bending = 0.0, elec = 0.0;
-  const double w02 = circuit_.omega0 * circuit_.omega0;
+  const double omega0_sq = circuit_.omega0 * circuit_.omega0;
   for (int i = 0; i < L.n_curv; ++i) {
     const double w = curv_[i].weight;
     bending += 0.5 * w * flag_.stiffness * kin.lambda[i] * kin.lambda[i];
     if (L.circuit && !L.electrodes) {
       const double phi = L.inductor ? y[L.phi + i] : 0.0;
-      elec += 0.5 * w * (kin.volt[i] * kin.volt[i] + w02 * phi * phi);
+      elec += 0.5 * w * (kin.volt[i] * kin.volt[i] + omega0_sq * phi * phi);
     }
   }
   if (L.electrodes)
@@ -881,7 +882,7 @@ Sample Beam::diagnostics(const BeamKinematics& kin, const double* y) const {
       const BeamCircuit& bc = circuits_[c];
       const double phi = bc.inductor ? y[bc.phi] : 0.0;
       elec += 0.5 * bc.length *
-              (kin.cvolt[c] * kin.cvolt[c] + bc.w02 * phi * phi + bc.gamma * kin.cvdc[c] * kin.cvdc[c]);
+              (kin.cvolt[c] * kin.cvolt[c] + bc.omega0_sq * phi * phi + bc.gamma * kin.cvdc[c] * kin.cvdc[c]);
     }
   out.e_mech = kinetic + bending + gravity;
   out.e_elec = elec;
@@ -934,9 +935,9 @@ void Beam::consistent_state(double t, std::vector<Vec2> X, std::vector<Vec2> V,
     const double v = volt.empty() ? 0.0 : volt[c];
     if (bc.segment) {
       y[bc.volt] = v;
-      y[bc.q] = v + bc.ak * segment_mean_curvature(bc, kin);
+      y[bc.q] = v + bc.alpha_sqrt_k * segment_mean_curvature(bc, kin);
     } else {
-      y[bc.q] = v + bc.ak * kin.lambda[bc.taps[0].node];
+      y[bc.q] = v + bc.alpha_sqrt_k * kin.lambda[bc.taps[0].node];
     }
     if (bc.inductor) y[bc.phi] = phi.empty() ? 0.0 : phi[c];
   }
@@ -961,7 +962,7 @@ void Beam::consistent_state(double t, std::vector<Vec2> X, std::vector<Vec2> V,
       yp[bc.vdc] = -y[bc.vdc] * bc.inv_beta_load / bc.gamma;
       continue;
     }
-    yp[bc.q] = -kin.cvolt[c] / bc.beta - bc.w02 * ph;
+    yp[bc.q] = -kin.cvolt[c] / bc.beta - bc.omega0_sq * ph;
     if (bc.inductor) yp[bc.phi] = kin.cvolt[c];
   }
 }

@@ -79,16 +79,16 @@ struct BeamCircuit {
   };
   int electrode = -1;    ///< index into CircuitParams::electrodes, -1 = the shorthand
   bool segment = false;
-  double alpha = 0, ak = 0; ///< alpha and alpha sqrt(K*)
-  double beta = 1, inv_beta = 1, w02 = 0;
+  double alpha = 0, alpha_sqrt_k = 0; ///< alpha and alpha sqrt(K*)
+  double beta = 1, inv_beta = 1, omega0_sq = 0;
   bool inductor = false;
   double length = 0;     ///< l: capacitance weight of the circuit's energy and power
   std::vector<Tap> taps;
   int q = -1, phi = -1, volt = -1; ///< indices into the DAE vector (-1 = none)
   /// A diode bridge charging C_s = gamma C_e that feeds R_L (segment only): the bridge's
-  /// DC voltage V_dc at index vdc; vf2 = the forward drop of the two conducting diodes.
+  /// DC voltage V_dc at index vdc; bridge_drop = the forward drop of the two conducting diodes.
   bool rectifier = false;
-  double gamma = 0, inv_beta_load = 0, vf2 = 0;
+  double gamma = 0, inv_beta_load = 0, bridge_drop = 0;
   int vdc = -1;
 };
 

@@ -129,12 +129,12 @@ void FixedStepIntegrator::system(const std::vector<double>& z, std::vector<doubl
     }
   for (int j = 0; j < L.n_seg; ++j)
     r[zs_ + j] = beam_.constraint_value(kin_, j);
-  const double ak = cc.alpha * std::sqrt(fl.stiffness);
-  const double w02 = cc.omega0 * cc.omega0, inv_beta = 1.0 / cc.beta;
+  const double alpha_sqrt_k = cc.alpha * std::sqrt(fl.stiffness);
+  const double omega0_sq = cc.omega0 * cc.omega0, inv_beta = 1.0 / cc.beta;
   if (L.circuit)
     for (int i = 0; i < L.n_curv; ++i) {
       const double phi_new = L.inductor ? y_[L.phi + i] + dt_ * kin_.volt[i] : 0.0;
-      r[zq_ + i] = (z[zq_ + i] - y_[L.q + i]) / dt_ + kin_.volt[i] * inv_beta + w02 * phi_new;
+      r[zq_ + i] = (z[zq_ + i] - y_[L.q + i]) / dt_ + kin_.volt[i] * inv_beta + omega0_sq * phi_new;
     }
   if (!with_jacobian) return;
   ++stats_.jacobian_evals;
@@ -144,10 +144,10 @@ void FixedStepIntegrator::system(const std::vector<double>& z, std::vector<doubl
   beam_.push_force_jacobian(kin_, 0, 0, 0, 1.0 / dt_, zs_, zq_, pattern_);
   beam_.push_constraint_jacobian(kin_, zs_, 0, pattern_);
   if (L.circuit) {
-    const double dv = inv_beta + w02 * dt_; // d r_Q / d v
+    const double dv = inv_beta + omega0_sq * dt_; // d r_Q / d v
     for (int i = 0; i < L.n_curv; ++i) {
       pattern_.add(zq_ + i, zq_ + i, 1.0 / dt_ + dv);
-      beam_.push_voltage_gradient(kin_, i, zq_ + i, 0, -ak * dv, pattern_);
+      beam_.push_voltage_gradient(kin_, i, zq_ + i, 0, -alpha_sqrt_k * dv, pattern_);
     }
   }
   pattern_.end();

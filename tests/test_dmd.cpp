@@ -96,13 +96,13 @@ double three_waves_mean(double s) { return 0.3 + 0.2 * s; }
 double direct_power(const std::function<Eigen::ArrayXd(double)>& lambda, long n,
                     const ModeEnergyCircuit& c, double ds, double t_settle, double window,
                     int steps) {
-  const double h = window / steps, ak = c.alpha * std::sqrt(c.stiffness);
-  const double w02 = c.omega0 * c.omega0;
+  const double h = window / steps, alpha_sqrt_k = c.alpha * std::sqrt(c.stiffness);
+  const double omega0_sq = c.omega0 * c.omega0;
   Eigen::ArrayXd q = Eigen::ArrayXd::Zero(n), phi = Eigen::ArrayXd::Zero(n);
   const auto rhs = [&](double t, const Eigen::ArrayXd& qq, const Eigen::ArrayXd& pp,
                        Eigen::ArrayXd& dq, Eigen::ArrayXd& dp) {
-    const Eigen::ArrayXd v = qq - ak * lambda(t);
-    dq = -v / c.beta - w02 * pp;
+    const Eigen::ArrayXd v = qq - alpha_sqrt_k * lambda(t);
+    dq = -v / c.beta - omega0_sq * pp;
     dp = v;
   };
   const auto step = [&](double t) {
@@ -121,7 +121,7 @@ double direct_power(const std::function<Eigen::ArrayXd(double)>& lambda, long n,
   double sum = 0;
   for (int k = 0; k < steps; ++k) {
     const double tk = (settle_steps + k) * h;
-    sum += (q - ak * lambda(tk)).square().sum();
+    sum += (q - alpha_sqrt_k * lambda(tk)).square().sum();
     step(tk);
   }
   return sum / steps * ds / c.beta;

@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include "test_helpers.hpp"
+#include "test_scenes.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -52,33 +53,7 @@ IbPoints ring(double r, int n) {
   return p;
 }
 
-const char* kFlagCase = R"(
-[run]
-t_end = 1.0
-sample_dt = 0.01
-[flag]
-n_segments = 80
-stiffness = 0.25
-[flag.initial]
-shape = "loaded"
-amplitude = 0.1
-[circuit]
-alpha = 0.9
-beta = 0.3
-[fluid]
-model = "navier_stokes"
-re = 200
-[fluid.x]
-range = [-3, 6]
-cells = 210
-uniform = [-0.5, 2.5]
-spacing = 0.02
-[fluid.y]
-range = [-3, 3]
-cells = 180
-uniform = [-1.2, 1.2]
-spacing = 0.02
-)";
+const std::string& kFlagCase = piezoflag::testing::kFlagH002;
 
 } // namespace
 
@@ -179,7 +154,7 @@ TEST_SUITE("fsi_unit" * piezoflag::testing::unit) {
   }
 
   TEST_CASE("bodies, flags and coupling keys parse, round-trip, and reject bad values") {
-    const std::string base = std::string(kFlagCase) + R"(
+    const std::string base = kFlagCase + R"(
 [[body]]
 kind = "cylinder"
 center = [1.5, 0.8]

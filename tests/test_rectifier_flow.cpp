@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include "test_helpers.hpp"
+#include "test_scenes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -29,34 +30,9 @@ namespace {
 /// moves at once; one segment electrode on the downstream half [0.5, 1] (at the clamp)
 /// with the paper's alpha = 0.9. (At h = 0.04 and N = 40 the coupling diverges within
 /// t = 1 with any feedback gain tried.)
-const char* kCase = R"(
-[run]
-t_end = 1.0
-sample_dt = 0.01
-[flag]
-n_segments = 80
-stiffness = 0.25
-[flag.initial]
-shape = "loaded"
-amplitude = 0.1
-[[electrode]]
-span = [0.5, 1.0]
-kind = "segment"
-alpha = 0.9
-[fluid]
-model = "navier_stokes"
-re = 200
-[fluid.x]
-range = [-3, 6]
-cells = 210
-uniform = [-0.5, 2.5]
-spacing = 0.02
-[fluid.y]
-range = [-3, 3]
-cells = 180
-uniform = [-1.2, 1.2]
-spacing = 0.02
-)";
+const std::string kCase = std::string(piezoflag::testing::kFlagH002Run) +
+                          "[[electrode]]\nspan = [0.5, 1.0]\nkind = \"segment\"\nalpha = 0.9\n" +
+                          piezoflag::testing::kFlowH002;
 
 FsiOutput run(const std::vector<std::string>& set) {
   FsiOutput o = simulate_fsi(parse_case(kCase, "case.toml", set));

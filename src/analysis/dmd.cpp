@@ -1,5 +1,7 @@
 #include "analysis/dmd.hpp"
 
+#include "piezoflag/circuit_transfer.hpp"
+
 #include "piezoflag/errors.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -125,14 +127,9 @@ void check_circuit(const ModeEnergyCircuit& c, double ds) {
   if (!(std::isfinite(c.omega0) && c.omega0 >= 0)) bad("omega0", c.omega0, "finite >= 0");
 }
 
-/// |H(W)|^2 of the per-node circuit, H = alpha sqrt(K) beta W^2 / (beta (omega0^2 - W^2) + i W)
-/// (header comment; the same H as validation::circuit_transfer, written again so that the
-/// analysis does not depend on validation code). W > 0.
+/// |H(W)|^2 of the per-node circuit (piezoflag/circuit_transfer.hpp). W > 0.
 double transfer_squared(const ModeEnergyCircuit& c, double w) {
-  const double w2 = w * w;
-  const double re = c.beta * (c.omega0 * c.omega0 - w2);
-  const double num = c.alpha * c.alpha * c.stiffness * c.beta * c.beta * w2 * w2;
-  return num / (re * re + w2);
+  return std::norm(circuit_transfer(c.alpha, c.stiffness, c.beta, c.omega0, w));
 }
 
 } // namespace

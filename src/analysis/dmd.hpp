@@ -10,7 +10,7 @@
 /// Lambda = Re(L e^{i W t}) drives, once the circuit's transient has died out,
 /// v = Re(H(W) L e^{i W t}) with
 ///     H(W) = alpha sqrt(K) beta W^2 / (beta (omega0^2 - W^2) + i W)
-/// (the same H as validation::circuit_transfer), and <v^2> = |H|^2 |L|^2 / 2.
+/// (piezoflag/circuit_transfer.hpp, with the linear theory), and <v^2> = |H|^2 |L|^2 / 2.
 /// A conjugate pair of DMD modes is Lambda(s_i, t) = 2 Re(b phi_i e^{omega t}), so
 /// L_i = 2 b phi_i, and with sum_i |phi_i|^2 = 1 the power Cp = sum_i ds <v_i^2> / beta is
 ///     Cp_j = 2 |H(W)|^2 |b|^2 ds / beta

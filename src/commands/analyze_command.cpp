@@ -42,12 +42,6 @@ namespace piezoflag::commands {
 
 namespace {
 
-using cli::above_up_to;
-using cli::in_open_range;
-using cli::in_range;
-using cli::non_negative;
-using cli::positive;
-
 /// The analysis in a few lines (analysis.json has it all).
 void print_analysis(const nlohmann::json& j) {
   auto num = [&](const char* k) {

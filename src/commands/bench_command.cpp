@@ -14,12 +14,6 @@ namespace piezoflag::commands {
 
 namespace {
 
-using cli::above_up_to;
-using cli::in_open_range;
-using cli::in_range;
-using cli::non_negative;
-using cli::positive;
-
 /// `bench structure | fsi | fluid | rectifier`.
 struct BenchCommand final : Command {
   CLI::App *structure = nullptr, *fsi = nullptr, *fluid = nullptr, *rectifier = nullptr;

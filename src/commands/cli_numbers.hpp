@@ -15,32 +15,14 @@
 #include <limits>
 #include <string>
 
+#include "util/range.hpp"
+
 namespace piezoflag::cli {
 
-/// An interval with open or closed ends; an infinite end is no bound on that side.
-struct NumberRange {
-  double lo = -std::numeric_limits<double>::infinity();
-  bool lo_open = false;
-  double hi = std::numeric_limits<double>::infinity();
-  bool hi_open = false;
-
-  bool contains(double x) const {
-    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-  }
-  /// "> 0", "in (0, 1)", "in [8, 2048]", "finite": what the message says is allowed.
-  std::string text() const {
-    const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
-    if (has_lo && has_hi)
-      return fmt::format("in {}{:g}, {:g}{}", lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']');
-    if (has_lo) return fmt::format("{} {:g}", lo_open ? ">" : ">=", lo);
-    if (has_hi) return fmt::format("{} {:g}", hi_open ? "<" : "<=", hi);
-    return "any";
-  }
-};
 
 /// A validator that accepts a finite number within `range` (integers as numbers).
-inline CLI::Validator number_in(NumberRange range) {
-  const std::string allowed = range.text();
+inline CLI::Validator number_in(Range range) {
+  const std::string allowed = range.interval_text();
   return CLI::Validator(
       [range, allowed](std::string& text) -> std::string {
         const char* begin = text.c_str();
@@ -71,3 +53,12 @@ inline CLI::Validator above_up_to(double lo, double hi) {
 }
 
 } // namespace piezoflag::cli
+
+namespace piezoflag::commands {
+// The validators every subcommand's options use, by their short names.
+using cli::above_up_to;
+using cli::in_open_range;
+using cli::in_range;
+using cli::non_negative;
+using cli::positive;
+} // namespace piezoflag::commands

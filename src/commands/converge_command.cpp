@@ -478,12 +478,6 @@ namespace piezoflag::commands {
 
 namespace {
 
-using cli::above_up_to;
-using cli::in_open_range;
-using cli::in_range;
-using cli::non_negative;
-using cli::positive;
-
 /// `converge CASE [--out DIR] [-j N] [--spacings h1,h2,h3 | --vary KEY=v1,v2,v3] [--set K=V]`.
 struct ConvergeCommand final : Command {
   CLI::App* cmd = nullptr;

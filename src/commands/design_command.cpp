@@ -572,12 +572,6 @@ namespace piezoflag::commands {
 
 namespace {
 
-using cli::above_up_to;
-using cli::in_open_range;
-using cli::in_range;
-using cli::non_negative;
-using cli::positive;
-
 /// `design --beta B --omega-s W | --resistance ... [--verify CASE]`.
 struct DesignCommand final : Command {
   CLI::App* cmd = nullptr;

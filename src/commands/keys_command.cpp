@@ -11,12 +11,6 @@ namespace piezoflag::commands {
 
 namespace {
 
-using cli::above_up_to;
-using cli::in_open_range;
-using cli::in_range;
-using cli::non_negative;
-using cli::positive;
-
 /// `keys`: the case-file key reference (docs/case-keys.md) from the parser's schema.
 struct KeysCommand final : Command {
   CLI::App* cmd = nullptr;

@@ -19,12 +19,6 @@ namespace piezoflag::commands {
 
 namespace {
 
-using cli::above_up_to;
-using cli::in_open_range;
-using cli::in_range;
-using cli::non_negative;
-using cli::positive;
-
 /// The analysis at the end of a flag run (analysis.json, mode and omega into summary.json).
 /// A run's results stand without it, so a failure here is a warning, not an error.
 void analyze_after_run(const std::filesystem::path& dir, bool quiet) {

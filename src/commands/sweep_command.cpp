@@ -13,12 +13,6 @@ namespace piezoflag::commands {
 
 namespace {
 
-using cli::above_up_to;
-using cli::in_open_range;
-using cli::in_range;
-using cli::non_negative;
-using cli::positive;
-
 /// `sweep FILE [--out DIR] [-j N] [--dry-run] [--case I | --shard K/N | --collect]`.
 struct SweepCommand final : Command {
   CLI::App* cmd = nullptr;

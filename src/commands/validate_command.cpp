@@ -15,12 +15,6 @@ namespace piezoflag::commands {
 
 namespace {
 
-using cli::above_up_to;
-using cli::in_open_range;
-using cli::in_range;
-using cli::non_negative;
-using cli::positive;
-
 /// The comparison table of one validation case; returns the exit status.
 int print_validation(const validation::Report& rep) {
   fmt::print("validate {}: {}\n\n{:<32} {:>15} {:>15} {:>10} {:>10}  result\n", rep.name,

@@ -63,15 +63,6 @@ std::string pair_text(const std::array<double, 2>& v) {
   return fmt::format("[{}, {}]", v[0], v[1]);
 }
 
-std::string Range::text(std::string_view name) const {
-  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
-  const char* lo_op = lo_open ? "<" : "<=";
-  const char* hi_op = hi_open ? "<" : "<=";
-  if (has_lo && has_hi) return fmt::format("{} {} {} {} {}", lo, lo_op, name, hi_op, hi);
-  if (has_lo) return fmt::format("{} {} {}", name, lo_open ? ">" : ">=", lo);
-  if (has_hi) return fmt::format("{} {} {}", name, hi_op, hi);
-  return fmt::format("{} finite", name);
-}
 
 std::string integer_range_text(std::string_view key, std::int64_t lo, std::int64_t hi) {
   // No upper bound worth stating when it is just the widest integer TOML has.

@@ -6,6 +6,8 @@
 /// reads themselves. The schema (schema.hpp) calls these reads; the text that says what a
 /// key allows (Range::text, integer_range_text) is shared with the key reference.
 
+#include "util/range.hpp"
+
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -36,19 +38,8 @@ std::string quoted_list(const std::vector<std::string>& names);
 /// "[x, y]" with the shortest text of each double (without real_text's ".0"): messages.
 std::string pair_text(const std::array<double, 2>& v);
 
-/// An interval with open or closed ends; an infinite end means no bound on that side.
-struct Range {
-  double lo = -std::numeric_limits<double>::infinity();
-  bool lo_open = false;
-  double hi = std::numeric_limits<double>::infinity();
-  bool hi_open = false;
-
-  bool contains(double x) const {
-    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-  }
-  /// "4 <= n_segments <= 100000", "mass_ratio > 0", "top_speed finite", ...
-  std::string text(std::string_view name) const;
-};
+/// The allowed values of a number key (util/range.hpp: one type with the command line).
+using piezoflag::Range;
 
 inline Range at_least(double lo) { return {.lo = lo}; }
 inline Range above(double lo) { return {.lo = lo, .lo_open = true}; }

@@ -1,5 +1,7 @@
 #include "model/analytic.hpp"
 
+#include "piezoflag/circuit_transfer.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -32,12 +34,6 @@ void check_omega(double omega, bool zero_allowed) {
                                 std::to_string(omega));
 }
 
-/// The circuit's impedance-like denominator beta (omega0^2 - omega^2) + i omega,
-/// i.e. (i omega)^2 beta + i omega + beta omega0^2.
-cplx circuit_denominator(const LinearBeam& p, double omega) {
-  return cplx{p.beta * (p.omega0 * p.omega0 - omega * omega), omega};
-}
-
 /// Coefficients (a, b, c, d) of Y = a cos(ks) + b sin(ks) + c e^{-ks} + d e^{-k(1-s)}.
 /// The decaying exponentials replace cosh/sinh: the same solution space, but every
 /// basis function is O(1) on [0,1] (Re k > 0), so the 4x4 system stays well
@@ -57,7 +53,7 @@ Eigen::Vector4cd heave_coefficients(cplx k) {
 cplx circuit_transfer(const LinearBeam& p, double omega) {
   check_params(p);
   check_omega(omega, false);
-  return p.alpha * std::sqrt(p.K_star) * p.beta * omega * omega / circuit_denominator(p, omega);
+  return piezoflag::circuit_transfer(p.alpha, p.K_star, p.beta, p.omega0, omega);
 }
 
 cplx effective_stiffness(const LinearBeam& p, double omega) {
@@ -306,7 +302,7 @@ ElectrodeHeave::ElectrodeHeave(double m_star, double K_star,
   Eigen::MatrixXcd M = Eigen::MatrixXcd::Zero(n, n);
   Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(n);
   int row = 0;
-  // The moment of piece j at s: K_j Y'' - ak V_seg (a row of coefficients).
+  // The moment of piece j at s: K_j Y'' - alpha_sqrt_k V_seg (a row of coefficients).
   auto put = [&](int r, int j, double s, int deriv, cplx scale) {
     const Eigen::Vector4cd b = basis(pieces_[j], s, deriv);
     for (int q = 0; q < 4; ++q)
