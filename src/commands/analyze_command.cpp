@@ -4,6 +4,7 @@
 
 #include "config.hpp"
 #include "output/run_lock.hpp"
+#include "output/summary_json.hpp"
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include "commands/cli_numbers.hpp"
@@ -25,12 +26,9 @@ nlohmann::json analyze_run(const std::filesystem::path& dir, const postprocess::
   // A branch's record before its switch belongs to its source's case: the window is found
   // after the switch.
   postprocess::AnalyzeOptions o = opt;
-  {
-    std::ifstream in(dir / "summary.json");
-    const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
-    if (s.is_object() && s.contains("branched_at") && s["branched_at"].is_number())
-      o.after = s["branched_at"].get<double>();
-  }
+  if (const auto s = output::read_json_object(dir / "summary.json");
+      s && s->contains("branched_at") && (*s)["branched_at"].is_number())
+    o.after = (*s)["branched_at"].get<double>();
   return postprocess::analyze_run_output(dir, p, o);
 }
 

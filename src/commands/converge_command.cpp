@@ -216,13 +216,7 @@ std::string sweep_text(const fs::path& base, const fs::path& out, const std::vec
   return t;
 }
 
-std::optional<json> read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) return std::nullopt;
-  const json j = json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return std::nullopt;
-  return j;
-}
+std::optional<json> read_json(const fs::path& file) { return output::read_json_object(file); }
 
 /// One level's results and cost, flattened: the quantities' keys, wall_time, steps.
 json level_results(const fs::path& dir) {

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "commands/analyze_command.hpp"
+#include "output/summary_json.hpp"
 #include "config.hpp"
 #include "piezoflag/errors.hpp"
 #include "drivers/run_case.hpp"
@@ -126,9 +127,9 @@ nlohmann::json finite_or_null(double x) {
 }
 
 nlohmann::json read_summary(const std::filesystem::path& dir) {
-  std::ifstream in(dir / "summary.json");
-  if (!in) throw std::runtime_error(fmt::format("cannot read {}", (dir / "summary.json").string()));
-  return nlohmann::json::parse(in);
+  const auto s = output::read_json_object(dir / "summary.json");
+  if (!s) throw std::runtime_error(fmt::format("cannot read {}", (dir / "summary.json").string()));
+  return *s;
 }
 
 /// One run of the case with extra overrides, into dir; returns its summary.json.

@@ -12,6 +12,7 @@
 #include "piezoflag/errors.hpp"
 #include "commands/analyze_command.hpp"
 #include "config.hpp"
+#include "output/regular_file.hpp"
 #include "drivers/run_case.hpp"
 #include "util/stop_request.hpp"
 
@@ -34,8 +35,13 @@ void analyze_after_run(const std::filesystem::path& dir, bool quiet) {
 /// Prints the run's summary.json (path, then content) on stdout.
 void print_summary(const std::filesystem::path& dir) {
   const auto summary = dir / "summary.json";
-  std::ifstream in(summary);
-  fmt::print("{}\n{}", summary.string(), std::string(std::istreambuf_iterator<char>(in), {}));
+  std::string text;
+  try {
+    text = output::read_regular_file(summary, std::uintmax_t(64) << 20);
+  } catch (const std::runtime_error& e) {
+    text = std::string("(") + e.what() + ")\n";
+  }
+  fmt::print("{}\n{}", summary.string(), text);
 }
 
 /// `run CASE [--out DIR] [--set k=v ...]` or `run --restart DIR [--set run.t_end=T]`.

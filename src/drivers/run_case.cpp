@@ -19,6 +19,7 @@
 #include "output/atomic_file.hpp"
 #include "output/checkpoint_h5.hpp"
 #include "output/run_lock.hpp"
+#include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
 
 namespace piezoflag {
@@ -47,8 +48,7 @@ namespace {
 /// summary.json's "reason" keeps (the solver's own: IDA's flag, Newton's residual, the
 /// coupling's slip), so that a quiet (-q) run or a sweep log still shows it.
 void report_stop_reason(const std::filesystem::path& dir) {
-  std::ifstream in(dir / "summary.json");
-  const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+  const nlohmann::json s = output::read_json_object(dir / "summary.json").value_or(nullptr);
   const bool has_reason = s.is_object() && s.contains("reason") && s["reason"].is_string();
   fmt::print(stderr, "piezoflag run: stopped before run.t_end: {}\n",
              has_reason ? s["reason"].get<std::string>() : "(no reason recorded)");
@@ -155,8 +155,7 @@ std::pair<Params, Checkpoint> case_and_checkpoint(const std::filesystem::path& d
 /// The "branched_from" record of the run in `dir` (null when it is no branch, or its
 /// summary.json cannot be read).
 nlohmann::json branch_of(const std::filesystem::path& dir) {
-  std::ifstream in(dir / "summary.json");
-  const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+  const nlohmann::json s = output::read_json_object(dir / "summary.json").value_or(nullptr);
   if (s.is_object() && s.contains("branched_from") && s["branched_from"].is_object())
     return s["branched_from"];
   return nullptr;

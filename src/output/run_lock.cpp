@@ -39,11 +39,7 @@ std::string pid_text(std::optional<pid_t> pid) {
 constexpr const char* kInProgress = "run in progress";
 
 std::optional<nlohmann::json> read_summary(const fs::path& dir) {
-  std::ifstream in(dir / "summary.json");
-  if (!in) return std::nullopt;
-  nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
-  if (!s.is_object()) return std::nullopt;
-  return s;
+  return read_json_object(dir / "summary.json");
 }
 
 bool says_in_progress(const nlohmann::json& s) {

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <optional>
 
 namespace piezoflag::output {
 
@@ -21,5 +22,10 @@ namespace piezoflag::output {
 /// Throws std::runtime_error naming the path and the OS reason if the file cannot be
 /// written or renamed; the temporary is removed in that case.
 void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& j);
+
+/// The JSON object in `path`, or nothing when there is no such regular file, it is larger
+/// than 64 MiB, or it does not hold a JSON object. Never waits: a FIFO or a device where a
+/// summary belongs is no summary (output/regular_file.hpp). Never throws.
+std::optional<nlohmann::json> read_json_object(const std::filesystem::path& path);
 
 } // namespace piezoflag::output

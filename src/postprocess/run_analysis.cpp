@@ -15,6 +15,7 @@
 #include "analysis/spectrum.hpp"
 #include "analysis/time_series.hpp"
 #include "output/atomic_file.hpp"
+#include "output/regular_file.hpp"
 #include "output/run_reader.hpp"
 #include "output/summary_json.hpp"
 #include "piezoflag/errors.hpp"
@@ -607,25 +608,23 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
   j["notes"] = notes;
   {
     // This analysis's build, with the analysed run's case (its config.toml).
-    std::ifstream in(dir / "config.toml");
-    const std::string case_text{std::istreambuf_iterator<char>(in), {}};
+    std::string case_text;
+    try {
+      case_text = output::read_regular_file(dir / "config.toml", std::uintmax_t(16) << 20);
+    } catch (const std::runtime_error&) { // read as the case already: this cannot fail now
+    }
     j["provenance"] = provenance(case_text);
   }
-  if (fs::exists(dir / "summary.json")) {
-    std::ifstream in(dir / "summary.json");
-    const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
-    if (s.is_object() && s.contains("status")) j["run_status"] = s["status"];
-  }
+  if (const auto s = output::read_json_object(dir / "summary.json"); s && s->contains("status"))
+    j["run_status"] = (*s)["status"];
 
   if (opt.write_files) {
     if (!fa.local_csv.empty())
       output::write_text_atomically(dir / "analysis_local.csv", fa.local_csv);
     if (!fa.dmd_csv.empty()) output::write_text_atomically(dir / "analysis_dmd.csv", fa.dmd_csv);
     output::write_json_atomically(dir / "analysis.json", j);
-    if (fs::exists(dir / "summary.json") && opt.flag == 0) {
-      std::ifstream in(dir / "summary.json");
-      nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
-      in.close();
+    if (opt.flag == 0) {
+      nlohmann::json s = output::read_json_object(dir / "summary.json").value_or(nullptr);
       if (s.is_object()) {
         s["omega"] = omega;
         s["omega_method"] = omega > 0 ? "spectral peak" : "none";

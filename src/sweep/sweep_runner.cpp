@@ -187,16 +187,7 @@ std::vector<std::string> child_environment(int threads) {
 
 // ---------------------------------------------------------------- files
 
-std::optional<json> read_json_object(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) return std::nullopt;
-  try {
-    json j = json::parse(in);
-    if (j.is_object()) return j;
-  } catch (const json::exception&) {
-  }
-  return std::nullopt;
-}
+using output::read_json_object;
 
 /// A JSON value as a CSV cell: numbers in shortest round-trip form, strings unquoted.
 std::string cell_text(const json& v) {

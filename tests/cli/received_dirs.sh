@@ -50,6 +50,12 @@ expect_refusal dev_zero_sweep "not a regular file" "$exe" sweep /dev/zero
 cp -r run fifo_csv && rm fifo_csv/timeseries.csv && mkfifo fifo_csv/timeseries.csv
 expect_refusal fifo_timeseries "not a regular file" "$exe" analyze fifo_csv
 
+# A summary.json that is a FIFO is no summary: analyze reads past it, never waits on it.
+cp -r run fifo_summary && rm fifo_summary/summary.json && mkfifo fifo_summary/summary.json
+timeout 60 "$exe" analyze fifo_summary >/dev/null 2>stderr; rc=$?
+[ $rc -ne 124 ] && [ -p fifo_summary/summary.json ] && ok "fifo_summary: exit $rc, did not wait" ||
+  fail "fifo_summary: exit $rc"
+
 # Records that disagree: a column named twice.
 cp -r run dup_col && sed -i '1s/,tip_y,/,tip_x,/' dup_col/timeseries.csv
 expect_refusal duplicate_column "names column 'tip_x' twice" "$exe" analyze dup_col
