@@ -79,9 +79,11 @@ add_library(piezoflag_structure
   structure/ida_integrator.cpp
   structure/fixed_step_integrator.cpp
   structure/integrator_factory.cpp)
+# Its headers are included as "structure/beam.hpp" in the tree and as
+# <piezoflag/structure/beam.hpp> once installed, so that a user's own beam.hpp cannot clash.
 target_include_directories(piezoflag_structure PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/structure>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag/structure>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(piezoflag_structure PUBLIC piezoflag_types
   Eigen3::Eigen fmt::fmt
   SUNDIALS::idas_shared SUNDIALS::sunlinsolklu_shared
@@ -114,11 +116,15 @@ add_custom_target(piezoflag_git_describe
   BYPRODUCTS ${PIEZOFLAG_GIT_CPP}
   COMMENT "git describe for the provenance"
   VERBATIM)
+# The libraries of src/ install their headers into include/piezoflag/ (util/, coupling/, ...):
+# a user includes them as <piezoflag/util/provenance.hpp>; include/piezoflag/ is on the
+# path too only for those headers' own includes of each other ("util/range.hpp").
 add_library(piezoflag_provenance src/util/provenance.cpp ${PIEZOFLAG_GIT_CPP}
   ${PIEZOFLAG_BUILD_INFO_CPP})
 add_dependencies(piezoflag_provenance piezoflag_git_describe)
 target_include_directories(piezoflag_provenance PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_provenance PUBLIC nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt OpenMP::OpenMP_CXX)
@@ -137,6 +143,7 @@ add_library(piezoflag_analysis
   src/analysis/convergence.cpp)
 target_include_directories(piezoflag_analysis PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_analysis PUBLIC piezoflag_types Eigen3::Eigen fmt::fmt
   PkgConfig::FFTW3)
@@ -146,6 +153,7 @@ add_library(piezoflag_model
   src/model/harmonic_state.cpp)
 target_include_directories(piezoflag_model PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_model PUBLIC piezoflag_structure)
 
@@ -155,6 +163,7 @@ add_library(piezoflag_coupling
   src/coupling/sheet_points.cpp)
 target_include_directories(piezoflag_coupling PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_coupling PUBLIC piezoflag_structure)
 
@@ -170,6 +179,7 @@ add_library(piezoflag_config
   src/config/run_budget.cpp)
 target_include_directories(piezoflag_config PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_config PUBLIC piezoflag_types tomlplusplus::tomlplusplus fmt::fmt)
 
@@ -186,6 +196,7 @@ add_library(piezoflag_io
   src/output/run_lock.cpp)
 target_include_directories(piezoflag_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 # File formats only: they know the shared types, not the solvers.
 target_link_libraries(piezoflag_io PUBLIC piezoflag_types piezoflag_provenance Eigen3::Eigen
@@ -198,6 +209,7 @@ add_library(piezoflag_postprocess
   src/postprocess/run_analysis.cpp)
 target_include_directories(piezoflag_postprocess PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_postprocess PUBLIC piezoflag_io piezoflag_analysis
   piezoflag_coupling)
@@ -213,6 +225,7 @@ add_library(piezoflag_core
   src/sweep/sweep_runner.cpp)
 target_include_directories(piezoflag_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/piezoflag>)
 target_link_libraries(piezoflag_core PUBLIC piezoflag_config piezoflag_postprocess piezoflag_model
   piezoflag_coupling piezoflag_fluid MPI::MPI_CXX)

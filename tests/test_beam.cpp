@@ -7,9 +7,9 @@
 #include <cmath>
 #include <random>
 
-#include "beam.hpp"
-#include "initial_shape.hpp"
-#include "sparse_pattern.hpp"
+#include "structure/beam.hpp"
+#include "structure/initial_shape.hpp"
+#include "structure/sparse_pattern.hpp"
 
 using namespace piezoflag;
 

@@ -9,9 +9,9 @@
 #include <numbers>
 #include <random>
 
-#include "beam.hpp"
-#include "initial_shape.hpp"
-#include "sparse_pattern.hpp"
+#include "structure/beam.hpp"
+#include "structure/initial_shape.hpp"
+#include "structure/sparse_pattern.hpp"
 #include "validation/cases.hpp"
 #include "validation/measurements.hpp"
 

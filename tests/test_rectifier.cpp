@@ -10,7 +10,7 @@
 #include <numbers>
 
 #include "config.hpp"
-#include "initial_shape.hpp"
+#include "structure/initial_shape.hpp"
 #include "piezoflag/errors.hpp"
 #include "validation/measurements.hpp"
 

@@ -9,7 +9,7 @@
 #include <numbers>
 
 #include "analysis/time_series.hpp"
-#include "initial_shape.hpp"
+#include "structure/initial_shape.hpp"
 #include "validation/cases.hpp"
 
 using namespace piezoflag;

@@ -6,11 +6,11 @@
 #include <cmath>
 #include <numbers>
 
-#include "beam.hpp"
+#include "structure/beam.hpp"
 #include "coupling/feedback_forcing.hpp"
 #include "coupling/sheet_points.hpp"
-#include "initial_shape.hpp"
-#include "integrator.hpp"
+#include "structure/initial_shape.hpp"
+#include "structure/integrator.hpp"
 #include "piezoflag/errors.hpp"
 #include "util/stopwatch.hpp"
 

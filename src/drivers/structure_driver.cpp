@@ -6,8 +6,8 @@
 #include <optional>
 
 #include "drivers/run_directory.hpp"
-#include "initial_shape.hpp"
-#include "integrator.hpp"
+#include "structure/initial_shape.hpp"
+#include "structure/integrator.hpp"
 #include "output/fields_h5.hpp"
 #include "postprocess/run_summary.hpp"
 #include "output/summary_json.hpp"

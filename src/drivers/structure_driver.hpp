@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "beam.hpp"
+#include "structure/beam.hpp"
 #include "model/initial_state.hpp"
 #include "piezoflag/params.hpp"
 #include "piezoflag/results.hpp"

@@ -2,8 +2,8 @@
 
 #include <vector>
 
-#include "beam.hpp"
-#include "initial_shape.hpp"
+#include "structure/beam.hpp"
+#include "structure/initial_shape.hpp"
 
 namespace piezoflag::model {
 

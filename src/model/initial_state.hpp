@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "beam.hpp"
+#include "structure/beam.hpp"
 
 namespace piezoflag {
 

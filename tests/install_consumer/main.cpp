@@ -4,16 +4,22 @@
 // stays at its initial value, the resistor takes energy out (w_r > 0).
 // Built against piezoflag::structure alone, and with CONSUMER_PROVENANCE against the
 // whole package, where it also prints the provenance line (piezoflag::provenance).
-#include <beam.hpp>
-#include <initial_shape.hpp>
-#include <integrator.hpp>
+#include <piezoflag/structure/beam.hpp>
+#include <piezoflag/structure/initial_shape.hpp>
+#include <piezoflag/structure/integrator.hpp>
+
+// The installed headers live under piezoflag/: a header of the consumer's own named like
+// one of piezoflag's (beam.hpp) cannot be shadowed by it, nor shadow it.
+#if __has_include(<beam.hpp>) || __has_include(<integrator.hpp>)
+#error "piezoflag's headers are on the include path without their piezoflag/ prefix"
+#endif
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
 #ifdef CONSUMER_PROVENANCE
-#include <util/provenance.hpp>
+#include <piezoflag/util/provenance.hpp>
 #endif
 
 using namespace piezoflag;
