@@ -46,8 +46,6 @@ public:
   virtual std::string name() const = 0;
 };
 
-/// Names accepted by make_integrator.
-std::vector<std::string> integrator_names();
 /// Factory keyed by SolverParams::method.
 std::unique_ptr<StructureIntegrator> make_integrator(const Beam& beam, const SolverParams& p,
                                                      double t_stop);

@@ -4,8 +4,6 @@
 
 namespace piezoflag {
 
-std::vector<std::string> integrator_names() { return {"ida", "fixed_step"}; }
-
 std::unique_ptr<StructureIntegrator> make_integrator(const Beam& beam, const SolverParams& p,
                                                      double t_stop) {
   switch (p.method) {

@@ -211,8 +211,6 @@ private:
 
 } // namespace
 
-std::vector<std::string> fsi_columns(const Params& p) { return coupled_columns(p); }
-
 void check_fsi_geometry(const Params& p) {
   validate_coupled_geometry(p, make_fluid_model(p.fluid)->grid());
 }

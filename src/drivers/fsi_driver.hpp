@@ -71,9 +71,6 @@ inline constexpr double kEdgeFraction = 0.25;
 std::string running_edge_warning(const Params& p, const CouplingCost& cost,
                                  const std::vector<std::string>& before);
 
-/// timeseries.csv columns of a coupled case (coupled_columns).
-std::vector<std::string> fsi_columns(const Params& p);
-
 /// Checks the bodies and flags against the grid of the case's fluid: InputError naming
 /// the keys (validate_coupled_geometry).
 void check_fsi_geometry(const Params& p);

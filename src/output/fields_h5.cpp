@@ -556,10 +556,6 @@ std::vector<std::string> FieldsH5::grid_dataset_names() {
           "/fluid/v",  "/fluid/p",  "/fluid/vorticity", "/fluid/velocity"};
 }
 
-std::vector<std::string> FieldsH5::flag_group_names() {
-  return {"s", "s_mid", "x", "y", "v", "curvature", "tension", "segments", "xyz"};
-}
-
 std::filesystem::path FieldsH5::xmf_path() const { return xmf_path_for(path_); }
 
 // Static arrays are one chunk each: HDF5 filters (the checksum) need a chunked layout.

@@ -171,8 +171,6 @@ public:
   /// Full paths of all grid datasets, in the order of the layout above (/fluid/velocity,
   /// a virtual view, last).
   static std::vector<std::string> grid_dataset_names();
-  /// Names inside /flags/m (s, s_mid, x, y, v, curvature, tension, segments, xyz).
-  static std::vector<std::string> flag_group_names();
 
 private:
   struct NoBeam {};
