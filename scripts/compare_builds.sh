@@ -10,44 +10,16 @@ work=${3:-$(mktemp -d)}
 mkdir -p "$work"
 examples="$(cd "$(dirname "$0")/../examples" && pwd)"
 export OMP_NUM_THREADS=1
-cat >"$work/tiny.toml" <<'TOML'
-[run]
-t_end = 0.4
-sample_dt = 0.01
-[flag]
-n_segments = 16
-stiffness = 0.25
-[flag.initial]
-shape = "loaded"
-amplitude = 0.1
-[circuit]
-alpha = 0.9
-beta = 0.3
-[fluid]
-model = "navier_stokes"
-re = 100
-[fluid.x]
-range = [-1.5, 3]
-cells = 80
-uniform = [-0.5, 1.8]
-spacing = 0.05
-[fluid.y]
-range = [-1.5, 1.5]
-cells = 50
-uniform = [-0.8, 0.8]
-spacing = 0.05
-[coupling]
-checkpoint_dt = 0.1
-TOML
+tiny="$(cd "$(dirname "$0")/../tests/scenes" && pwd)/tiny_flag.toml"
 runs() { # runs EXE DIR
   local exe=$1 out=$2
   "$exe" run "$examples/heave_cantilever_rc.toml" --out "$out/heave_rc" --overwrite -q --set run.t_end=10
   "$exe" run "$examples/heave_cantilever_rlc.toml" --out "$out/heave_rlc" --overwrite -q --set run.t_end=5
   "$exe" run "$examples/rectifier_heave.toml" --out "$out/rectifier" --overwrite -q --set run.t_end=5
-  "$exe" run "$work/tiny.toml" --out "$out/tiny" --overwrite -q
+  "$exe" run "$tiny" --out "$out/tiny" --overwrite -q
   "$exe" run "$examples/inverted_piezo_flag_re200_fitted.toml" --out "$out/fitted" --overwrite -q \
     --set run.t_end=0.3
-  "$exe" run "$work/tiny.toml" --out "$out/tiny_restarted" --overwrite -q --stop-at 0.2
+  "$exe" run "$tiny" --out "$out/tiny_restarted" --overwrite -q --stop-at 0.2
   "$exe" run --restart "$out/tiny_restarted" -q
 } >/dev/null 2>&1
 runs "$old" "$work/old"

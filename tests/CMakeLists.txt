@@ -13,6 +13,7 @@ target_include_directories(piezoflag_tests PRIVATE ${PROJECT_SOURCE_DIR}/fluid
   ${CHOLMOD_INCLUDE_DIR})
 target_compile_definitions(piezoflag_tests PRIVATE
   PIEZOFLAG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+  PIEZOFLAG_TEST_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
   PIEZOFLAG_EXECUTABLE="$<TARGET_FILE:piezoflag>")
 # The `examples` suite runs the command-line program.
 add_dependencies(piezoflag_tests piezoflag)

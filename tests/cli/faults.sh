@@ -89,8 +89,12 @@ EOS
 
 # ------------------------------------------------------------------ kill -9 and restarts
 
-# A coupled case small enough for seconds: 80 x 50 cells, checkpoints every 0.05.
-cat >"$work/tiny.toml" <<EOS
+# A coupled case small enough for seconds: the tests' tiny flag (80 x 50 cells), to
+# t = 0.6 with checkpoints every 0.05.
+sed -e 's/^t_end = 0.4$/t_end = 0.6/' -e 's/^checkpoint_dt = 0.1$/checkpoint_dt = 0.05/' \
+  "$(dirname "$0")/../scenes/tiny_flag.toml" >"$work/tiny.toml"
+grep -q '^t_end = 0.6$' "$work/tiny.toml" && grep -q '^checkpoint_dt = 0.05$' "$work/tiny.toml" ||
+  fail "tests/scenes/tiny_flag.toml: t_end or checkpoint_dt not where this script expects them"
 [run]
 t_end = 0.6
 sample_dt = 0.01
