@@ -224,6 +224,20 @@ TEST_SUITE("restart_safety" * piezoflag::testing::unit) {
     check_every_fault_refused(tmp.path, src, 0.5);
   }
 
+  TEST_CASE("a restarted run records the feedback's edge as the uninterrupted one does") {
+    const TempDir tmp("restart_safety");
+    const Params p = parse_case(piezoflag::testing::kTinyFlagCase, "tiny.toml");
+    REQUIRE(run_fsi_case(p, tmp.path / "whole", false) == 0);
+    REQUIRE(run_fsi_case(p, tmp.path / "stopped", false, 0.2) == 3);
+    REQUIRE(restart_case(tmp.path / "stopped", false) == 0);
+    const auto whole = piezoflag::testing::read_json(tmp.path / "whole" / "summary.json");
+    const auto again = piezoflag::testing::read_json(tmp.path / "stopped" / "summary.json");
+    CHECK(whole["feedback_edge"]["steps_above"].get<long>() > 0); // the tiny flag crosses it
+    CHECK(again["feedback_edge"] == whole["feedback_edge"]);
+    CHECK(again.value("warnings", nlohmann::json::array()) ==
+          whole.value("warnings", nlohmann::json::array()));
+  }
+
   TEST_CASE("a branch from a refused checkpoint leaves no directory behind") {
     const TempDir tmp("restart_safety");
     const fs::path src = tmp.path / "stopped";

@@ -499,6 +499,8 @@ Checkpoint CoupledSystem::save() {
                           cost_.structure_seconds, cost_.forcing_seconds};
   c.arrays["iterations"] = {double(cost_.passes), double(cost_.unconverged_steps),
                             cost_.max_iteration_residual, aitken_factor_};
+  c.arrays["feedback_edge"] = {double(cost_.steps_above_feedback_edge), cost_.max_feedback_dt2,
+                               cost_.max_feedback_dt2_at};
   return c;
 }
 
@@ -545,6 +547,17 @@ void CoupledSystem::restore(const Checkpoint& c) {
           fmt::format("checkpoint: 'iterations'[{}] = {} is not a count", k, it[k]));
   cost_.passes = long(it[0]), cost_.unconverged_steps = long(it[1]);
   cost_.max_iteration_residual = it[2], aitken_factor_ = it[3];
+  // How the run met the feedback's edge so far, so that a restarted run warns as the
+  // uninterrupted one would (a checkpoint of an earlier build has no record: from here on).
+  if (c.arrays.count("feedback_edge")) {
+    const std::vector<double>& e = c.at("feedback_edge", 3);
+    if (!(e[0] >= 0 && e[0] <= kMaxCount && e[0] == std::floor(e[0]) && e[1] >= 0))
+      throw std::runtime_error(fmt::format("checkpoint: 'feedback_edge' = [{}, {}, {}] is not "
+                                           "a step count and a gain",
+                                           e[0], e[1], e[2]));
+    cost_.steps_above_feedback_edge = long(e[0]);
+    cost_.max_feedback_dt2 = e[1], cost_.max_feedback_dt2_at = e[2];
+  }
 }
 
 std::string CoupledSystem::divergence_message() const {
