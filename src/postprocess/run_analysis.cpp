@@ -460,7 +460,19 @@ static std::string cut_at_first_bad_row(const output::TimeSeriesTable& ts,
   return {};
 }
 
-nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const AnalyzeOptions& opt) {
+namespace {
+
+/// The columns of one flag that the analysis reads, from a checked timeseries.csv.
+struct FlagRecord {
+  Params pf; ///< the case with the analysed flag as its first
+  output::TimeSeriesTable ts;
+  std::vector<double> t, y, wr; ///< time, tip deflection from rest, resistor work
+};
+
+/// Reads and checks the record of flag opt.flag: InputError (exit 2) for a damaged or
+/// short file, a missing column or options outside the record; a bad row ends it, noted.
+FlagRecord read_flag_record(const fs::path& dir, const Params& p, const AnalyzeOptions& opt,
+                            std::vector<std::string>& notes) {
   check_run_directory(dir);
   const std::vector<FlagParams> flags = all_flags(p);
   if (flags.empty()) throw InputError(fmt::format("analyze: {} has no flag", dir.string()));
@@ -470,54 +482,61 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
                                  opt.flag, flags.size(), flags.size() - 1));
   if (opt.dmd_rank < 0)
     throw InputError(fmt::format("analyze: --dmd-rank {} must be >= 0 (0 = automatic)", opt.dmd_rank));
-  Params pf = p;
-  pf.flag = flags[std::size_t(opt.flag)];
-
-  const output::TimeSeriesTable ts = [&] {
-    try {
-      return output::TimeSeriesTable::read(dir / "timeseries.csv");
-    } catch (const std::runtime_error& e) {
-      throw InputError(fmt::format("analyze: {}", e.what())); // damaged input: exit 2
-    }
-  }();
-  std::vector<double> t, y, wr;
+  FlagRecord r{p, [&] {
+                 try {
+                   return output::TimeSeriesTable::read(dir / "timeseries.csv");
+                 } catch (const std::runtime_error& e) {
+                   throw InputError(fmt::format("analyze: {}", e.what())); // damaged: exit 2
+                 }
+               }(),
+               {}, {}, {}};
+  r.pf.flag = flags[std::size_t(opt.flag)];
   try {
-    t = ts.column("t");
-    y = ts.column(flag_column(opt.flag, "tip_y"));
-    wr = ts.column(flag_column(opt.flag, "w_r"));
+    r.t = r.ts.column("t");
+    r.y = r.ts.column(flag_column(opt.flag, "tip_y"));
+    r.wr = r.ts.column(flag_column(opt.flag, "w_r"));
   } catch (const std::runtime_error& e) {
     throw InputError(fmt::format("analyze: {}", e.what())); // a column renamed or missing
   }
-  std::vector<std::string> notes;
-  if (const std::string cut = cut_at_first_bad_row(ts, {&t, &y, &wr}, {"t", "tip_y", "w_r"});
+  if (const std::string cut =
+          cut_at_first_bad_row(r.ts, {&r.t, &r.y, &r.wr}, {"t", "tip_y", "w_r"});
       !cut.empty())
     notes.push_back(cut);
-  if (t.size() < 4)
+  if (r.t.size() < 4)
     throw InputError(fmt::format("analyze: {} has {} usable rows; need at least 4",
-                                 (dir / "timeseries.csv").string(), t.size()));
-  const double rest = pf.flag.position[1];
-  for (double& v : y)
+                                 (dir / "timeseries.csv").string(), r.t.size()));
+  const double rest = r.pf.flag.position[1];
+  for (double& v : r.y)
     v -= rest;
-  if (opt.from && !(*opt.from >= t.front() && *opt.from < t.back()))
+  if (opt.from && !(*opt.from >= r.t.front() && *opt.from < r.t.back()))
     throw InputError(fmt::format("analyze: --from {} must lie in the record [{}, {})", *opt.from,
-                                 t.front(), t.back()));
+                                 r.t.front(), r.t.back()));
+  return r;
+}
 
-  const SteadyWindow w = steady_window(t, y, opt.from, opt.after);
-  const double a = w.t_begin, b = w.t_end;
-  double lo, hi;
-  extrema(t, y, a, b, lo, hi);
-  const double mean = trapezoid_mean(t, y, a, b);
-  const double cp = window_average_rate(t, wr, a, b);
-
-  ModeInputs mi;
-  mi.periods = w.periods;
-  mi.p2p = hi - lo;
-  mi.mean = mean;
+/// What the tip history says over the steady window: amplitude, mean, Cp and its error,
+/// the frequency (crossings and spectral peak) and the response mode.
+struct TipStatistics {
+  double lo = 0, hi = 0, mean = 0, cp = 0;
   double omega = 0, omega_cross = 0, cp_err = NAN, omega_rel_err = NAN;
   SpectralPeak peak;
+  ModeInputs mi;
+  std::string mode;
+};
+
+TipStatistics tip_statistics(const FlagRecord& r, const SteadyWindow& w) {
+  const std::vector<double>& t = r.t;
+  const double a = w.t_begin, b = w.t_end;
+  TipStatistics s;
+  extrema(t, r.y, a, b, s.lo, s.hi);
+  s.mean = trapezoid_mean(t, r.y, a, b);
+  s.cp = window_average_rate(t, r.wr, a, b);
+  s.mi.periods = w.periods;
+  s.mi.p2p = s.hi - s.lo;
+  s.mi.mean = s.mean;
   if (w.periods >= 1) {
     const std::vector<double>& cr = w.crossings;
-    omega_cross = 2 * kPi * double(w.periods) / (b - a);
+    s.omega_cross = 2 * kPi * double(w.periods) / (b - a);
     std::vector<double> periods;
     for (std::size_t k = 0; k + 1 < cr.size(); ++k)
       periods.push_back(cr[k + 1] - cr[k]);
@@ -528,47 +547,53 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
       pm /= double(periods.size());
       for (double v : periods)
         pv += (v - pm) * (v - pm);
-      mi.period_spread = std::sqrt(pv / double(periods.size() - 1)) / pm;
+      s.mi.period_spread = std::sqrt(pv / double(periods.size() - 1)) / pm;
       // The mean period's standard error, relative: omega's sampling error over the window.
-      omega_rel_err = mi.period_spread / std::sqrt(double(periods.size()));
+      s.omega_rel_err = s.mi.period_spread / std::sqrt(double(periods.size()));
     }
-    period_cp(t, wr, cr, cp_err);
+    period_cp(t, r.wr, cr, s.cp_err);
   }
   // The spectral peak over the window, resampled at the median sampling step; also for a
   // moving tip without a whole period (an irregular flag), which reported omega = 0 before.
-  const bool moving = hi - lo >= ModeThresholds{}.flutter_p2p;
+  const bool moving = s.hi - s.lo >= ModeThresholds{}.flutter_p2p;
   if ((w.periods >= 1 || moving) && b > a) {
     std::vector<double> dts;
     for (std::size_t k = 1; k < t.size(); ++k)
       if (t[k] >= a && t[k] <= b) dts.push_back(t[k] - t[k - 1]);
     const double dt = median(dts);
     const int n = std::max(4, int(std::lround((b - a) / dt)) + 1);
-    const std::vector<double> yu = resample_uniform(t, y, a, b, n);
-    peak = dominant_frequency(yu, (b - a) / (n - 1));
-    omega = peak.omega;
-    mi.peak_fraction = peak.peak_fraction;
+    const std::vector<double> yu = resample_uniform(t, r.y, a, b, n);
+    s.peak = dominant_frequency(yu, (b - a) / (n - 1));
+    s.omega = s.peak.omega;
+    s.mi.peak_fraction = s.peak.peak_fraction;
   }
-  const std::string mode = classify_mode(mi);
+  s.mode = classify_mode(s.mi);
+  return s;
+}
 
+/// analysis.json's statistics of the window.
+nlohmann::json statistics_json(const fs::path& dir, const AnalyzeOptions& opt,
+                               const FlagRecord& r, const SteadyWindow& w,
+                               const TipStatistics& s) {
   nlohmann::json j;
   j["run"] = fs::absolute(dir).lexically_normal().string();
   j["flag"] = opt.flag;
-  j["window"] = {a, b};
+  j["window"] = {w.t_begin, w.t_end};
   j["window_detected"] = w.detected;
   j["window_how"] = w.how;
   j["periods"] = w.periods;
-  j["omega"] = omega;
-  j["omega_crossings"] = omega_cross;
-  j["omega_stderr"] = number_or_null(omega * omega_rel_err);
-  j["omega_bin_width"] = peak.bin_width;
-  j["peak_fraction"] = peak.peak_fraction;
-  j["period_spread"] = mi.period_spread;
-  j["amplitude"] = mi.p2p;
-  j["mean_deflection"] = mean;
-  j["cp"] = cp;
-  j["cp_stderr"] = number_or_null(cp_err);
-  j["mode"] = mode;
-  if (pf.flag.heave.active()) j["forced_by_heave"] = true;
+  j["omega"] = s.omega;
+  j["omega_crossings"] = s.omega_cross;
+  j["omega_stderr"] = number_or_null(s.omega * s.omega_rel_err);
+  j["omega_bin_width"] = s.peak.bin_width;
+  j["peak_fraction"] = s.peak.peak_fraction;
+  j["period_spread"] = s.mi.period_spread;
+  j["amplitude"] = s.mi.p2p;
+  j["mean_deflection"] = s.mean;
+  j["cp"] = s.cp;
+  j["cp_stderr"] = number_or_null(s.cp_err);
+  j["mode"] = s.mode;
+  if (r.pf.flag.heave.active()) j["forced_by_heave"] = true;
   const ModeThresholds th;
   j["mode_thresholds"] = {{"flutter_p2p", th.flutter_p2p},
                           {"straight", th.straight},
@@ -576,9 +601,13 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
                           {"symmetric_mean", th.symmetric_mean},
                           {"irregular_spread", th.irregular_spread},
                           {"irregular_peak_fraction", th.irregular_peak_fraction}};
-  if (!ts.torn_row().empty()) notes.push_back(ts.torn_row());
-  if (!w.detected && !opt.from) notes.push_back("transient end not detected: " + w.how);
+  return j;
+}
 
+/// The local energy and the DMD from fields.h5, or a note saying why there are none.
+FieldAnalysis field_analysis(const fs::path& dir, const AnalyzeOptions& opt, const FlagRecord& r,
+                             const SteadyWindow& w, const TipStatistics& s,
+                             std::vector<std::string>& notes) {
   FieldAnalysis fa;
   const fs::path fields = dir / "fields.h5";
   if (opt.flag != 0)
@@ -589,7 +618,7 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
     try {
       const output::BeamFields beam = output::read_beam_fields(fields);
       if (!beam.note.empty()) notes.push_back(beam.note);
-      fa = analyze_fields(beam, pf, a, b, omega, cp, opt.dmd_rank);
+      fa = analyze_fields(beam, r.pf, w.t_begin, w.t_end, s.omega, s.cp, opt.dmd_rank);
     } catch (const InputError&) {
       // damaged data (CorruptFileError) or a request the data cannot meet (--dmd-rank
       // beyond the snapshots): no analysis at all (exit 2), not one without fields
@@ -598,6 +627,38 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
       notes.push_back(fmt::format("fields.h5 not usable: {}", e.what()));
     }
   }
+  return fa;
+}
+
+/// analysis.json and its CSVs into the run directory, and the analysis's omega and mode
+/// into summary.json (the first flag's).
+void write_analysis(const fs::path& dir, const AnalyzeOptions& opt, const nlohmann::json& j,
+                    const FieldAnalysis& fa, const TipStatistics& s) {
+  if (!fa.local_csv.empty()) output::write_text_atomically(dir / "analysis_local.csv", fa.local_csv);
+  if (!fa.dmd_csv.empty()) output::write_text_atomically(dir / "analysis_dmd.csv", fa.dmd_csv);
+  output::write_json_atomically(dir / "analysis.json", j);
+  if (opt.flag != 0) return;
+  nlohmann::json sum = output::read_json_object(dir / "summary.json").value_or(nullptr);
+  if (!sum.is_object()) return;
+  sum["omega"] = s.omega;
+  sum["omega_method"] = s.omega > 0 ? "spectral peak" : "none";
+  sum["response_mode"] = s.mode;
+  sum["analysis"] = "analysis.json";
+  output::write_json_atomically(dir / "summary.json", sum);
+}
+
+} // namespace
+
+nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const AnalyzeOptions& opt) {
+  std::vector<std::string> notes;
+  const FlagRecord r = read_flag_record(dir, p, opt, notes);
+  const SteadyWindow w = steady_window(r.t, r.y, opt.from, opt.after);
+  const TipStatistics s = tip_statistics(r, w);
+  nlohmann::json j = statistics_json(dir, opt, r, w, s);
+  if (!r.ts.torn_row().empty()) notes.push_back(r.ts.torn_row());
+  if (!w.detected && !opt.from) notes.push_back("transient end not detected: " + w.how);
+
+  const FieldAnalysis fa = field_analysis(dir, opt, r, w, s, notes);
   j["dmd"] = fa.dmd;
   if (!fa.harmonics.is_null()) j["harmonics"] = fa.harmonics;
   if (!fa.dmd_info.is_null()) j["dmd_info"] = fa.dmd_info;
@@ -615,25 +676,9 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
     }
     j["provenance"] = provenance(case_text);
   }
-  if (const auto s = output::read_json_object(dir / "summary.json"); s && s->contains("status"))
-    j["run_status"] = (*s)["status"];
-
-  if (opt.write_files) {
-    if (!fa.local_csv.empty())
-      output::write_text_atomically(dir / "analysis_local.csv", fa.local_csv);
-    if (!fa.dmd_csv.empty()) output::write_text_atomically(dir / "analysis_dmd.csv", fa.dmd_csv);
-    output::write_json_atomically(dir / "analysis.json", j);
-    if (opt.flag == 0) {
-      nlohmann::json s = output::read_json_object(dir / "summary.json").value_or(nullptr);
-      if (s.is_object()) {
-        s["omega"] = omega;
-        s["omega_method"] = omega > 0 ? "spectral peak" : "none";
-        s["response_mode"] = mode;
-        s["analysis"] = "analysis.json";
-        output::write_json_atomically(dir / "summary.json", s);
-      }
-    }
-  }
+  if (const auto sum = output::read_json_object(dir / "summary.json"); sum && sum->contains("status"))
+    j["run_status"] = (*sum)["status"];
+  if (opt.write_files) write_analysis(dir, opt, j, fa, s);
   return j;
 }
 
