@@ -1,4 +1,4 @@
-// `piezoflag converge` (src/converge/): the levels it makes from a case and its options,
+// `piezoflag converge` (src/commands/converge_command.cpp): the levels it makes from a case and its options,
 // the estimates it draws from the levels' results, and the command end to end on the
 // structure-only heave refined over flag.n_segments, whose observed order must be the
 // scheme's.

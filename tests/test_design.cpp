@@ -1,5 +1,5 @@
 // Tests of the inductor guideline (src/analysis/inductor_design.*) and of the `design`
-// command (src/design_command.*): the branches of (4.5) at hand-computed zeta, the derived
+// command (src/commands/design_command.*): the branches of (4.5) at hand-computed zeta, the derived
 // constants 2.414 and 0.2071, the self-consistent optimum against a bracketed root finder,
 // the band (4.6), the SI round trip, the JSON, bad input, and --verify on a tiny case.
 #include <doctest/doctest.h>

@@ -1,4 +1,4 @@
-// `piezoflag analyze` (src/output/run_analysis.hpp): the steady window on synthetic
+// `piezoflag analyze` (src/postprocess/run_analysis.hpp): the steady window on synthetic
 // histories, and the whole analysis of a forced-heave run against the linear theory.
 #include <cmath>
 #include <doctest/doctest.h>

@@ -1,7 +1,7 @@
 #pragma once
 /// \file analyze_command.hpp
 /// `piezoflag analyze RUN_DIR` and the analysis at the end of `run`: the command layer's
-/// side of output/run_analysis.hpp, which is given the case rather than reading it.
+/// side of postprocess/run_analysis.hpp, which is given the case rather than reading it.
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
