@@ -260,7 +260,7 @@ void add_scene_outlines(const Params& p, output::FieldsH5& fields) {
   }
 }
 
-/// The row time `t` of row `i` of timeseries.csv, for messages: "FILE:LINE".
+/// Where row `i` of a time series stands in its file, for messages: "FILE:LINE".
 std::string where(const output::TimeSeriesTable& table, std::size_t i) {
   return fmt::format("{}:{}", table.path().string(), table.line_of(i));
 }
@@ -321,11 +321,11 @@ std::vector<std::vector<double>> checked_rows_until(const std::filesystem::path&
 
 /// Everything a restart at `ckpt` needs, checked before the directory is changed: the
 /// checkpoint's time, its arrays against the case (by restoring them into `run`), the
-/// rows of timeseries.csv up to it, fields.h5's layout. InputError naming the file and
-/// what is wrong; nothing is written.
-void check_and_resume(const Params& p, const std::filesystem::path& records,
-                      const Checkpoint& ckpt, CoupledRun& run) {
-  const std::filesystem::path& dir = records;
+/// rows of DIR/timeseries.csv up to it, DIR/fields.h5's layout (`dir`: where the records
+/// are, a branch's source). InputError naming the file and what is wrong; nothing is
+/// written.
+void check_and_resume(const Params& p, const std::filesystem::path& dir, const Checkpoint& ckpt,
+                      CoupledRun& run) {
   const auto refuse = [&](const std::string& what) {
     throw InputError(fmt::format("--restart {}: {}; nothing was changed", dir.string(), what));
   };
