@@ -37,7 +37,7 @@ void print_summary(const std::filesystem::path& dir) {
   const auto summary = dir / "summary.json";
   std::string text;
   try {
-    text = output::read_regular_file(summary, std::uintmax_t(64) << 20);
+    text = output::read_regular_file(summary, output::kMaxSmallFileBytes);
   } catch (const std::runtime_error& e) {
     text = std::string("(") + e.what() + ")\n";
   }

@@ -74,6 +74,10 @@ std::vector<double> stats_values(const SolverStats& s) {
 /// The largest count a checkpoint may hold (2^53: every whole number up to it is a double).
 constexpr double kMaxCount = 9007199254740992.0;
 
+/// Whether a checkpoint's value can be a count: a whole number in [0, kMaxCount] (one
+/// outside would be undefined as a long).
+bool is_count(double x) { return x >= 0 && x <= kMaxCount && x == std::floor(x); }
+
 SolverStats stats_from(const std::vector<double>& v) {
   SolverStats s;
   s.steps = long(v[0]), s.residual_evals = long(v[1]), s.jacobian_evals = long(v[2]);
@@ -536,13 +540,13 @@ void CoupledSystem::restore(const Checkpoint& c) {
   for (std::size_t k = 0; k < bodies_.size(); ++k)
     bodies_[k].forcing->restore(fmt::format("body{}/", k), c.arrays);
   const std::vector<double>& d = c.at("coupling", 5);
-  if (!(d[0] >= 0 && d[0] <= kMaxCount && d[0] == std::floor(d[0])))
+  if (!is_count(d[0]))
     throw std::runtime_error(fmt::format("checkpoint: 'coupling'[0] = {} is not a step count", d[0]));
   cost_.fluid_steps = long(d[0]), slip_ = d[1], cost_.fluid_seconds = d[2];
   cost_.structure_seconds = d[3], cost_.forcing_seconds = d[4];
   const std::vector<double>& it = c.at("iterations", 4);
   for (int k : {0, 1})
-    if (!(it[k] >= 0 && it[k] <= kMaxCount && it[k] == std::floor(it[k])))
+    if (!is_count(it[k]))
       throw std::runtime_error(
           fmt::format("checkpoint: 'iterations'[{}] = {} is not a count", k, it[k]));
   cost_.passes = long(it[0]), cost_.unconverged_steps = long(it[1]);
@@ -551,7 +555,7 @@ void CoupledSystem::restore(const Checkpoint& c) {
   // uninterrupted one would (a checkpoint of an earlier build has no record: from here on).
   if (c.arrays.count("feedback_edge")) {
     const std::vector<double>& e = c.at("feedback_edge", 3);
-    if (!(e[0] >= 0 && e[0] <= kMaxCount && e[0] == std::floor(e[0]) && e[1] >= 0))
+    if (!(is_count(e[0]) && e[1] >= 0))
       throw std::runtime_error(fmt::format("checkpoint: 'feedback_edge' = [{}, {}, {}] is not "
                                            "a step count and a gain",
                                            e[0], e[1], e[2]));

@@ -461,7 +461,6 @@ FieldsH5::Layout FieldsH5::check_reopen(const std::filesystem::path& path, doubl
   Layout out;
   for (const FlagSets& s : f.flags_)
     out.flag_nodes.push_back(s.n_nodes);
-  if (f.has_grid()) out.grid_nx = f.xc_.size(), out.grid_ny = f.yc_.size();
   return out;
 }
 
@@ -528,8 +527,7 @@ void FieldsH5::reopen_flags() {
     f.tension = file_.openDataSet(prefix + "/tension");
     for (const auto& [ds, name] : {std::pair{&f.x, "x"}, {&f.y, "y"}, {&f.v, "v"},
                                    {&f.curvature, "curvature"}, {&f.tension, "tension"}})
-      require_rank(*ds, 2, path_, prefix.substr(prefix.empty() ? 0 : 1) +
-                                      (prefix.empty() ? "" : "/") + name);
+      require_rank(*ds, 2, path_, (prefix + "/" + name).substr(1));
     f.n_nodes = extent(f.x, 1);
     f.rows = std::min<std::size_t>(rows_, extent(f.x, 0));
     if (!dry_)

@@ -98,13 +98,11 @@ public:
   /// Throws std::runtime_error naming the file if it cannot be opened or read.
   static FieldsH5 reopen(const std::filesystem::path& path, double t_keep);
   /// What reopen() would find, read without changing the file: the flags' node counts
-  /// (flag 0 first; none on a file without beam datasets) and the grid's cell counts
-  /// (0 x 0 without a grid). Throws std::runtime_error naming the file where reopen()
+  /// (flag 0 first; none on a file without beam datasets). Throws std::runtime_error naming the file where reopen()
   /// would fail: a missing file or dataset, one of another rank, a time column shorter
   /// than the snapshots it dates. A restart calls it before it changes anything.
   struct Layout {
     std::vector<std::size_t> flag_nodes;
-    std::size_t grid_nx = 0, grid_ny = 0;
   };
   static Layout check_reopen(const std::filesystem::path& path, double t_keep);
   /// Destroyed by an exception (a write failed, and the exception says why), the HDF5

@@ -11,6 +11,10 @@
 
 namespace piezoflag::output {
 
+/// The cap for the small files a run directory holds beside its records (summary.json,
+/// sweep_case.json, run.log, a sweep's cases.csv): far above any real one.
+inline constexpr std::uintmax_t kMaxSmallFileBytes = std::uintmax_t(64) << 20;
+
 /// The bytes of `path`. Throws std::runtime_error naming the path when it cannot be
 /// opened, is not a regular file (a FIFO, a device, a directory) or is larger than
 /// `max_bytes`. A FIFO is opened without waiting for a writer.

@@ -18,7 +18,7 @@ std::optional<nlohmann::json> read_json_object(const std::filesystem::path& path
   if (!std::filesystem::exists(path, ec)) return std::nullopt;
   try {
     nlohmann::json j =
-        nlohmann::json::parse(read_regular_file(path, std::uintmax_t(64) << 20), nullptr, false);
+        nlohmann::json::parse(read_regular_file(path, kMaxSmallFileBytes), nullptr, false);
     if (j.is_object()) return j;
   } catch (const std::exception&) {
   }

@@ -24,7 +24,7 @@ namespace piezoflag::output {
 void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& j);
 
 /// The JSON object in `path`, or nothing when there is no such regular file, it is larger
-/// than 64 MiB, or it does not hold a JSON object. Never waits: a FIFO or a device where a
+/// than kMaxSmallFileBytes, or it does not hold a JSON object. Never waits: a FIFO or a device where a
 /// summary belongs is no summary (output/regular_file.hpp). Never throws.
 std::optional<nlohmann::json> read_json_object(const std::filesystem::path& path);
 

@@ -6,10 +6,11 @@
 #include <fstream>
 
 #include <fmt/format.h>
-#include "output/atomic_file.hpp"
 #include <fmt/ranges.h> // fmt::join lives here from fmt 11 on
 
 #include <stdexcept>
+
+#include "output/atomic_file.hpp"
 
 namespace piezoflag::output {
 

@@ -671,7 +671,7 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
     // This analysis's build, with the analysed run's case (its config.toml).
     std::string case_text;
     try {
-      case_text = output::read_regular_file(dir / "config.toml", std::uintmax_t(16) << 20);
+      case_text = output::read_regular_file(dir / "config.toml", output::kMaxSmallFileBytes);
     } catch (const std::runtime_error&) { // read as the case already: this cannot fail now
     }
     j["provenance"] = provenance(case_text);

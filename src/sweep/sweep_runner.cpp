@@ -25,6 +25,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <sstream>
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <mpi.h>
@@ -382,15 +384,9 @@ void refuse_linked_case_dir(const fs::path& dir) {
 std::string last_error_line(const fs::path& log) {
   std::string found;
   try {
-    const std::string text = output::read_regular_file(log, std::uintmax_t(64) << 20);
-    for (std::size_t at = text.rfind("error: "); at != std::string::npos;) {
-      if (at == 0 || text[at - 1] == '\n') {
-        found = text.substr(at + 7, text.find('\n', at) - at - 7);
-        break;
-      }
-      if (at == 0) break;
-      at = text.rfind("error: ", at - 1);
-    }
+    std::istringstream lines(output::read_regular_file(log, output::kMaxSmallFileBytes));
+    for (std::string line; std::getline(lines, line);)
+      if (line.rfind("error: ", 0) == 0) found = line.substr(7);
   } catch (const std::runtime_error&) {
   }
   return found.empty() ? "see " + log.string() : found;
@@ -585,7 +581,7 @@ void refuse_another_sweep(const SweepSpec& spec) {
   if (!fs::exists(old, ec)) return;
   std::string text;
   try {
-    text = output::read_regular_file(old, std::uintmax_t(64) << 20);
+    text = output::read_regular_file(old, output::kMaxSmallFileBytes);
   } catch (const std::runtime_error& e) {
     throw InputError(fmt::format("sweep.out '{}': {}", spec.out.string(), e.what()));
   }
