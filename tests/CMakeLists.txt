@@ -75,6 +75,17 @@ add_test(NAME python_package
 set_tests_properties(python_package PROPERTIES LABELS unit SKIP_RETURN_CODE 77
   ENVIRONMENT "PIEZOFLAG_EXE=$<TARGET_FILE:piezoflag>;PYTHONPATH=${PROJECT_SOURCE_DIR}/python;OMP_NUM_THREADS=1")
 
+# The measured numbers the docs quote (docs/*.md, README.md, examples/*.toml comments) against
+# the committed data they are generated from (docs/data): scripts/docs_numbers.py --check fails
+# naming each generated block that differs; `python3 scripts/docs_numbers.py` rewrites them.
+# The self-test checks the checker on a temporary doc with a wrong number. Stdlib only, < 1 s.
+add_test(NAME docs_numbers
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/docs_numbers.py --check)
+set_tests_properties(docs_numbers PROPERTIES LABELS unit)
+add_test(NAME docs_numbers_self_test
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/docs_numbers.py --self-test)
+set_tests_properties(docs_numbers_self_test PROPERTIES LABELS unit)
+
 # An outside CMake project against an install of this build (docs/user-guide.md "Building and
 # installing").
 add_test(NAME install_consumer
