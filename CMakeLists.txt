@@ -133,6 +133,8 @@ target_link_libraries(piezoflag_provenance PUBLIC nlohmann_json::nlohmann_json
 # below it, so a wrong include shows up as a link error.
 add_library(piezoflag_analysis
   src/analysis/time_series.cpp
+  src/analysis/cycles.cpp
+  src/analysis/settle.cpp
   src/analysis/flag_summary.cpp
   src/analysis/spectrum.cpp
   src/analysis/response_mode.cpp

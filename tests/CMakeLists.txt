@@ -62,6 +62,13 @@ add_test(NAME cli_cluster_sweep
           ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/examples/slurm)
 set_tests_properties(cli_cluster_sweep PROPERTIES LABELS unit)
 
+# Runs that stop when settled: run.until's checks, a capped coupled sweep, the cap raised.
+add_test(NAME cli_settle_sweep
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/settle_sweep.sh $<TARGET_FILE:piezoflag>
+          ${PROJECT_SOURCE_DIR}/examples ${CMAKE_CURRENT_SOURCE_DIR}/scenes/tiny_flag.toml)
+set_tests_properties(cli_settle_sweep PROPERTIES LABELS unit
+  ENVIRONMENT "PIEZOFLAG_PYTHONPATH=${PROJECT_SOURCE_DIR}/python")
+
 add_test(NAME cli_plot_sweep
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_sweep.sh $<TARGET_FILE:piezoflag>
           ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/scripts/plot_sweep.py)

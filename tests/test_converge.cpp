@@ -171,6 +171,33 @@ TEST_SUITE("converge" * piezoflag::testing::unit) {
   }
 }
 
+TEST_SUITE("converge" * piezoflag::testing::unit) {
+  TEST_CASE("transients are not extrapolated: an unsettled level or a change of state") {
+    // Cp = 1 + 2 h^2 on three levels: an estimate (order 2) while every level has settled
+    // in one state; none, and the reason, when one has not or one settled elsewhere.
+    const std::vector<Level> lv{{0.4, {}}, {0.2, {}}, {0.1, {}}};
+    const auto study = [&](const char* settling_of_middle, const char* mode_of_finest) {
+      std::vector<nlohmann::json> r;
+      for (const Level& l : lv)
+        r.push_back({{"status", "complete"}, {"cp", 1 + 2 * l.h * l.h}, {"settling", "settled"},
+                     {"mode", "symmetric-flutter"}});
+      r[1]["settling"] = settling_of_middle;
+      r[2]["mode"] = mode_of_finest;
+      return estimate_quantities(lv, r)["Cp"];
+    };
+    const nlohmann::json good = study("settled", "symmetric-flutter");
+    CHECK(good["order"].get<double>() == doctest::Approx(2.0));
+    const nlohmann::json transient = study("not settled", "symmetric-flutter");
+    CHECK_FALSE(transient.contains("extrapolated"));
+    CHECK_FALSE(transient.contains("order"));
+    CHECK(transient["finest"].get<double>() == doctest::Approx(1.02));
+    CHECK(transient["note"].get<std::string>().find("h = 0.2 not settled") != std::string::npos);
+    const nlohmann::json other = study("settled", "irregular");
+    CHECK_FALSE(other.contains("extrapolated"));
+    CHECK(other["note"].get<std::string>().find("different states") != std::string::npos);
+  }
+}
+
 TEST_SUITE("converge_cli" * piezoflag::testing::validation) {
   TEST_CASE("heave over n_segments: observed order 2, monotone, resumable") {
     // The beam's curvature is a central difference on a uniform grid, O(ds^2): the first

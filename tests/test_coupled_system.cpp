@@ -162,6 +162,56 @@ TEST_SUITE("coupled_system" * piezoflag::testing::unit) {
     }
   }
 
+  TEST_CASE("run.until = settled stops a heaved flag once its cycles repeat, at its state") {
+    // The cantilever on the Winkler foundation (omega_1 = 2.84, dashpot -0.5: its free
+    // motion decays at 0.25 per time unit), heaved at omega 2: the forced cycle is reached
+    // to 0.5% in ln(200) / 0.25 ~ 21 time units. The run is capped at 200.
+    const std::vector<std::string> set{"run.t_end=200", "coupling.feedback_b=-0.5",
+                                       "flag.heave.amplitude=0.1", "flag.heave.omega=2",
+                                       "run.until=\"settled\"", "coupling.checkpoint_dt=5"};
+    const Params p = parse_case(kWinklerCase, "winkler.toml", set);
+    std::vector<double> checkpoint_times;
+    FsiSink sink;
+    sink.on_checkpoint = [&](const Checkpoint& c) { checkpoint_times.push_back(c.t); };
+    FsiControl control;
+    control.make_fluid = [](const FluidParams&) { return std::make_unique<RigidMedium>(0.01); };
+    const FsiOutput out = simulate_fsi(p, &sink, false, &control);
+    REQUIRE(out.status == "complete");
+    REQUIRE(out.settle.has_value());
+    INFO(out.settle->reason);
+    CHECK(out.settle->settled);
+    CHECK(out.settle->state == "periodic");
+    const double t_stop = out.series("t").back();
+    // Stopped well before the cap: the record must hold 3 + 3 cycles (19 time units) after
+    // the 30 the test needs at least, and the transient's 21.
+    CHECK(t_stop < 80);
+    CHECK(t_stop > 30);
+    // The windows' frequency is the heave's (a forced linear response).
+    CHECK(std::abs(out.settle->later.omega / 2.0 - 1) < 1e-3);
+    // A checkpoint at the stop, from which a neighbour can branch.
+    REQUIRE_FALSE(checkpoint_times.empty());
+    CHECK(checkpoint_times.back() == doctest::Approx(t_stop));
+    // The same case run to t = 100: its last cycles agree with the stop's within the
+    // test's tolerance.
+    const Params longer =
+        parse_case(kWinklerCase, "winkler.toml",
+                   {"run.t_end=100", "coupling.feedback_b=-0.5", "flag.heave.amplitude=0.1",
+                    "flag.heave.omega=2"});
+    FsiControl c2;
+    c2.make_fluid = control.make_fluid;
+    const FsiOutput full = simulate_fsi(longer, nullptr, false, &c2);
+    CHECK_FALSE(full.settle.has_value()); // judged by the summary, not stopped on
+    const nlohmann::json j = summarize_fsi(longer, full);
+    REQUIRE(j.contains("settle"));
+    CHECK(j["settle"]["verdict"] == "settled");
+    CHECK(j["settle"]["stopped_early"] == false);
+    const double p2p_long = j["settle"]["later"]["tip_amplitude_p2p"].get<double>();
+    CHECK(std::abs(out.settle->later.p2p / p2p_long - 1) < 0.005);
+    const nlohmann::json js = summarize_fsi(p, out);
+    CHECK(js["settle"]["stopped_early"] == true);
+    CHECK(js["settling"] == "settled");
+  }
+
   TEST_CASE("save and restore continue a run identically, with any fluid") {
     const Params p = parse_case(kWinklerCase, "winkler.toml", {"run.t_end=1.0"});
     CoupledSystem a(p, std::make_unique<RigidMedium>(0.01));

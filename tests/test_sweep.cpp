@@ -345,8 +345,11 @@ circuit.omega0 = 3.0
                    "tip_mean_y": -0.001, "Cp": 0.002, "response_mode": "forced",
                    "wall_time": 1.5})");
     // b: analysis.json supersedes what it has; omega null there falls back to the summary
+    // b also stopped once settled, started from a neighbour's state (sweep.seed)
     write_file(b / "summary.json", R"({"status": "complete", "omega": 2.0, "Cp": 9.0,
-                   "tip_amplitude_p2p": 7.0, "wall_time": 2})");
+                   "tip_amplitude_p2p": 7.0, "wall_time": 2, "t_reached": 91.5,
+                   "settle": {"verdict": "settled", "state": "periodic", "window": [40, 90]},
+                   "branched_from": {"run": "/x/sweep/case_0000", "t": 50.25}})");
     write_file(b / "analysis.json",
                R"({"omega": null, "amplitude": 0.5, "cp": 0.125, "cp_stderr": 1e-5,
                    "mode": "symmetric-flutter",
@@ -368,6 +371,13 @@ circuit.omega0 = 3.0
     CHECK(rb["cp"] == 0.125);
     CHECK(rb["cp_stderr"] == 1e-5);
     CHECK(rb["dmd"].size() == 2u);
+    CHECK(rb["settling"] == "settled");
+    CHECK(rb["settle_state"] == "periodic");
+    CHECK(rb["settle_window_begin"] == 40);
+    CHECK(rb["t_reached"] == 91.5);
+    CHECK(rb["seeded_from"] == "case_0000");
+    CHECK(rb["seeded_at"] == 50.25);
+    CHECK_FALSE(ra.contains("settling")); // no settle verdict: empty cells
     CHECK(read_run_results(c).empty());
     CHECK(read_run_results(tmp.path / "missing").empty());
 
@@ -379,13 +389,19 @@ circuit.omega0 = 3.0
     CHECK(sweep_csv(spec, records) ==
           "case,flag.heave.omega,status,omega,amplitude,mean_deflection,cp,cp_stderr,mode,"
           "dmd1_frequency,dmd1_growth_rate,dmd1_amplitude,dmd1_cp,"
-          "dmd2_frequency,dmd2_growth_rate,dmd2_amplitude,dmd2_cp,wall_time\n"
-          "0,1.0,complete,3.5,0.25,-0.001,0.002,,forced,,,,,,,,,1.5\n"
-          "1,2.0,complete,2,0.5,,0.125,1e-05,symmetric-flutter,1.5,-0.01,2,0.1,3,0,1,0.02,2\n"
-          "2,3.0,failed,,,,,,,,,,,,,,,\n");
-    CHECK(result_columns(0) == std::vector<std::string>{"omega", "amplitude", "mean_deflection",
-                                                        "cp", "cp_stderr", "mode", "wall_time"});
-    CHECK(result_columns(5).size() == 7u + 20u);
+          "dmd2_frequency,dmd2_growth_rate,dmd2_amplitude,dmd2_cp,wall_time,"
+          "settling,settle_state,settle_window_begin,settle_window_end,t_reached,seeded_from,"
+          "seeded_at\n"
+          "0,1.0,complete,3.5,0.25,-0.001,0.002,,forced,,,,,,,,,1.5,,,,,,,\n"
+          "1,2.0,complete,2,0.5,,0.125,1e-05,symmetric-flutter,1.5,-0.01,2,0.1,3,0,1,0.02,2,"
+          "settled,periodic,40,90,91.5,case_0000,50.25\n"
+          "2,3.0,failed,,,,,,,,,,,,,,,,,,,,,,\n");
+    CHECK(result_columns(0) ==
+          std::vector<std::string>{"omega", "amplitude", "mean_deflection", "cp", "cp_stderr",
+                                   "mode", "wall_time", "settling", "settle_state",
+                                   "settle_window_begin", "settle_window_end", "t_reached",
+                                   "seeded_from", "seeded_at"});
+    CHECK(result_columns(5).size() == 14u + 20u);
     CHECK_THROWS_AS(sweep_csv(spec, {records[0], records[1]}), std::invalid_argument);
     CHECK_THROWS_AS(sweep_csv(spec, {records[0], records[1], records[1]}), std::invalid_argument);
   }

@@ -12,6 +12,10 @@
 
 namespace piezoflag {
 
+/// When a run stops: at run.t_end, or once its statistics have settled (then t_end is the
+/// cap; analysis/settle.hpp has the test).
+enum class RunUntil { TEnd, Settled };
+
 /// [run] — what to integrate and how often to sample.
 struct RunParams {
   double t_end = 10.0;     ///< final time (> 0)
@@ -30,6 +34,12 @@ struct RunParams {
   /// Output budget checked before a run starts: the estimated size of timeseries.csv and
   /// fields.h5, in GB (1e9 bytes).
   double max_output_gb = 10.0;
+  /// Flow-structure runs with a flag: stop at t_end, or as soon as the first flag's
+  /// statistics have settled (two windows of settle_periods cycles agree in omega, tip p2p,
+  /// tip mean and Cp within settle_tolerance or their sampling error, and in mode).
+  RunUntil until = RunUntil::TEnd;
+  int settle_periods = 3;
+  double settle_tolerance = 0.005;
 };
 
 /// Which ends are held and how.
@@ -309,6 +319,7 @@ inline std::vector<FlagParams> all_flags(const Params& p) {
 
 const char* to_string(Ends e);
 const char* to_string(HeaveStart s);
+const char* to_string(RunUntil u);
 const char* to_string(Orientation o);
 const char* to_string(ShapeKind s);
 const char* to_string(Method m);

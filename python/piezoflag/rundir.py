@@ -279,6 +279,7 @@ class Run:
     lines       {name: DataFrame} of line_<name>.csv
     fields()    fields.h5 (a Fields; close it)     shape(k, flag), shape_at(t, flag),
     n_flags, bodies, snapshot_times
+    settle      summary.json's settle verdict (dict or None); settled: its verdict is "settled"
     Every column of the CSV files is a number column: a bad cell, header or row raises
     TableError (see read_table); a torn last row of timeseries.csv is left out.
     """
@@ -327,6 +328,18 @@ class Run:
     @property
     def status(self):
         return self.summary.get("status")
+
+    @property
+    def settle(self):
+        """summary.json's settle verdict (dict: verdict, state, reason, window, earlier,
+        later, periods, tolerance, stopped_early), or None for a run without one."""
+        return self.summary.get("settle")
+
+    @property
+    def settled(self):
+        """True when the settle test found the run's statistics settled."""
+        s = self.settle
+        return bool(s) and s.get("verdict") == "settled"
 
     @property
     def analysis(self):

@@ -4,7 +4,8 @@ import os
 from .rundir import Run, TableError, _read_csv
 
 # Text columns of sweep.csv: an empty cell stays "" (every other empty cell is NaN).
-TEXT_COLUMNS = ("status", "mode")
+TEXT_COLUMNS = ("status", "mode", "settling", "settle_state", "seeded_from", "rest_mode",
+                "hysteresis")
 
 
 def _sweep_layout(path):
@@ -37,7 +38,9 @@ class Sweep:
     """One sweep directory.
 
     table   sweep.csv as a DataFrame: case, the varied keys (named like the keys),
-            status, then the results (omega, amplitude, ..., cp, mode, dmdK_..., wall_time)
+            status, then the results (omega, amplitude, ..., cp, mode, dmdK_..., wall_time,
+            settling, settle_state, settle_window_begin, settle_window_end, t_reached,
+            seeded_from, seeded_at)
     varied  the varied keys (the columns between `case` and `status`)
     cases   cases.csv (DataFrame, or None when not there)
     A bad cell (not a number in case or a result column), a missing or wrong header, a

@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "config.hpp"
+#include "output/atomic_file.hpp"
 #include "output/run_lock.hpp"
 #include "output/summary_json.hpp"
 #include <CLI/CLI.hpp>
@@ -26,9 +27,19 @@ nlohmann::json analyze_run(const std::filesystem::path& dir, const postprocess::
   // A branch's record before its switch belongs to its source's case: the window is found
   // after the switch.
   postprocess::AnalyzeOptions o = opt;
-  if (const auto s = output::read_json_object(dir / "summary.json");
-      s && s->contains("branched_at") && (*s)["branched_at"].is_number())
+  const auto s = output::read_json_object(dir / "summary.json");
+  if (s && s->contains("branched_at") && (*s)["branched_at"].is_number())
     o.after = (*s)["branched_at"].get<double>();
+  // A run that stopped once settled is analysed over the windows its settle test compared
+  // (detection could reach back into the approach); one run to t_end keeps the detected
+  // window, all of its steady part.
+  if (s && s->contains("settle") && (*s)["settle"].is_object()) {
+    const nlohmann::json& v = (*s)["settle"];
+    if (v.value("verdict", "") == "settled" && v.value("stopped_early", false) &&
+        v.contains("window") && v["window"].is_array() &&
+        v["window"].size() == 2 && v["window"][0].is_number())
+      o.settled_from = v["window"][0].get<double>();
+  }
   return postprocess::analyze_run_output(dir, p, o);
 }
 
@@ -73,7 +84,7 @@ void print_analysis(const nlohmann::json& j) {
     fmt::print("  note: {}\n", n.get<std::string>());
 }
 
-/// `analyze RUN_DIR [--from T] [--flag K] [--dmd-rank R] [--json]`.
+/// `analyze RUN_DIR [--from T] [--flag K] [--dmd-rank R] [--json] [--settle-scan FILE]`.
 struct AnalyzeCommand final : Command {
   CLI::App* cmd = nullptr;
   bool chosen() const override { return static_cast<bool>(*cmd); }
@@ -81,6 +92,10 @@ struct AnalyzeCommand final : Command {
   double from = -1;
   postprocess::AnalyzeOptions opt;
   bool json = false;
+  std::string settle_scan;
+  double scan_step = 1.0;
+  int scan_periods = 0;
+  double scan_tolerance = 0;
 
   void add(CLI::App& app) override {
     cmd = app.add_subcommand(
@@ -94,14 +109,38 @@ struct AnalyzeCommand final : Command {
     cmd->add_option("--dmd-rank", opt.dmd_rank, "DMD truncation rank (0 = automatic)")
         ->check(in_range(0, 100000));
     cmd->add_flag("--json", json, "print analysis.json instead of the summary lines");
+    cmd->add_option("--settle-scan", settle_scan,
+                    "write FILE.csv: the settle test (run.until = \"settled\") applied to the "
+                    "record as it stood every --scan-step time units, and nothing else; for "
+                    "measuring the test on long runs (docs/user-guide.md \"Runs that stop "
+                    "when settled\")");
+    cmd->add_option("--scan-step", scan_step, "time between the scan's checks (default 1)")
+        ->check(positive());
+    cmd->add_option("--scan-periods", scan_periods,
+                    "the scan's run.settle_periods (default: the case's)")
+        ->check(in_range(2, 1000));
+    cmd->add_option("--scan-tolerance", scan_tolerance,
+                    "the scan's run.settle_tolerance (default: the case's)")
+        ->check(in_open_range(0, 0.2));
   }
   int execute() override {
+    if (!settle_scan.empty()) return write_settle_scan();
     if (from >= 0) opt.from = from;
     const nlohmann::json j = analyze_run(dir, opt);
     if (json)
       fmt::print("{}\n", j.dump(2));
     else
       print_analysis(j);
+    return 0;
+  }
+
+  /// --settle-scan FILE: the settle test along the record, for measuring it.
+  int write_settle_scan() const {
+    postprocess::check_run_directory(dir);
+    const Params p = load_case((std::filesystem::path(dir) / "config.toml").string());
+    output::write_text_atomically(settle_scan,
+                                  postprocess::settle_scan_csv(dir, p, scan_step, scan_periods, scan_tolerance));
+    fmt::print(stderr, "settle scan: {}\n", settle_scan);
     return 0;
   }
 };

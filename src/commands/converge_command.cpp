@@ -362,6 +362,35 @@ std::optional<std::string> sampling_note(const Quantity& q, const std::vector<js
 }
 } // namespace
 
+namespace {
+
+/// Why the levels `used` (indices into results) cannot be extrapolated, or "": a level that
+/// has not settled (its value is a transient's: extrapolating transients gives an order
+/// and a band that mean nothing), or levels that settled to different states.
+std::string unfit_levels(const std::vector<Level>& levels, const std::vector<json>& results,
+                         const std::vector<std::size_t>& used) {
+  std::vector<std::string> unsettled;
+  for (std::size_t i : used)
+    if (results[i].value("settling", "settled") != "settled")
+      unsettled.push_back(fmt::format("h = {:.4g}", levels[i].h));
+  if (!unsettled.empty())
+    return fmt::format("{} not settled by run.t_end (its summary.json's settle says why): no "
+                       "estimate from transients; raise run.t_end with --set and run the "
+                       "study again (each level continues from its checkpoint)",
+                       fmt::join(unsettled, ", "));
+  std::vector<std::string> modes;
+  for (std::size_t i : used)
+    modes.push_back(results[i].value("mode", ""));
+  for (const std::string& m : modes)
+    if (m != modes.front())
+      return fmt::format("the levels settled to different states ({}, finest last): no "
+                         "estimate across states",
+                         fmt::join(modes, ", "));
+  return {};
+}
+
+} // namespace
+
 json estimate_quantities(const std::vector<Level>& levels, const std::vector<json>& results) {
   json out = json::object();
   for (const Quantity& q : kQuantities) {
@@ -378,6 +407,13 @@ json estimate_quantities(const std::vector<Level>& levels, const std::vector<jso
     e["values"] = values;
     if (have.size() < 3) {
       e["note"] = fmt::format("{} complete level(s) with a value: no estimate", have.size());
+      out[q.name] = e;
+      continue;
+    }
+    const std::vector<std::size_t> used(have_level.end() - 3, have_level.end());
+    if (const std::string why = unfit_levels(levels, results, used); !why.empty()) {
+      e["finest"] = have.back().second;
+      e["note"] = why;
       out[q.name] = e;
       continue;
     }
@@ -412,6 +448,23 @@ json estimate_quantities(const std::vector<Level>& levels, const std::vector<jso
   return out;
 }
 
+namespace {
+
+/// The overrides every level gets: the user's, and for a flow-structure case with a flag
+/// run.until = "settled" (unless set), so that each level runs until its statistics have
+/// settled, its run.t_end the cap, and none is extrapolated from a transient.
+std::vector<std::string> study_set(const fs::path& case_file, const ConvergeOptions& opt) {
+  std::vector<std::string> set = opt.set;
+  for (const std::string& o : set)
+    if (o.rfind("run.until=", 0) == 0) return set;
+  const Params p = load_case(case_file.string(), opt.set);
+  if (p.has_flag && p.fluid.model == FluidModelKind::NavierStokes)
+    set.push_back("run.until=\"settled\"");
+  return set;
+}
+
+} // namespace
+
 int converge_command(const fs::path& case_file, const ConvergeOptions& opt) {
   std::string refined;
   const std::vector<Level> levels = study_levels(case_file, opt, refined);
@@ -426,8 +479,8 @@ int converge_command(const fs::path& case_file, const ConvergeOptions& opt) {
       opt.out.empty() ? fs::path("converge_" + case_file.stem().string()) : opt.out;
   fs::create_directories(dir);
   const fs::path sweep_file = dir / "converge_sweep.toml";
-  output::write_text_atomically(sweep_file,
-                                sweep_text(case_file, fs::absolute(dir), levels, opt.set));
+  output::write_text_atomically(sweep_file, sweep_text(case_file, fs::absolute(dir), levels,
+                                                       study_set(case_file, opt)));
   sweep::SweepOptions so;
   so.jobs = opt.jobs;
   so.exe = opt.exe;

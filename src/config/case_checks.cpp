@@ -276,6 +276,11 @@ void check_sections(const Section& root, const Params& p) {
                      "fluid.model = {}); add a [flag] or remove [circuit]",
                      model),
          root.source("circuit"));
+  // The settle test judges a flag's tip in a flow; elsewhere the key would do nothing.
+  if (p.run.until == RunUntil::Settled && !(flow && p.has_flag))
+    fail("run.until = \"settled\" applies to flow-structure runs with a [flag] (fluid.model = "
+         "\"navier_stokes\"); a structure or flow case runs to run.t_end: remove run.until",
+         root.table()->get_as<toml::table>("run")->get("until")->source());
 }
 
 } // namespace piezoflag::config

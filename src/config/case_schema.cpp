@@ -59,6 +59,20 @@ Table<RunParams> run_table() {
                "output budget in GB (1e9 bytes), checked before the run starts: the estimated "
                "size of `timeseries.csv` (rows x columns) and `fields.h5` (snapshots x grid "
                "and beam size); a case above it is refused with the numbers"),
+          choice("until", &R::until,
+                 "t_end: run to run.t_end; settled (flow-structure runs with a flag): stop as "
+                 "soon as the first flag's statistics have settled, run.t_end being the cap. "
+                 "Settled: the last two windows of settle_periods cycles agree in mode and in "
+                 "omega, tip p2p, tip mean and Cp within settle_tolerance (relative; the mean "
+                 "relative to the p2p) or 2 standard errors of their difference; a still tip "
+                 "compares two windows of 10 time units. summary.json's `settle` has the "
+                 "verdict and its windows (docs/user-guide.md \"Runs that stop when settled\")"),
+          integer("settle_periods", &R::settle_periods, 2, 1000,
+                  "run.until = settled: cycles in each of the two windows compared (an "
+                  "irregular state's windows hold twice as many)"),
+          real("settle_tolerance", &R::settle_tolerance, open_between(0, 0.2),
+               "run.until = settled: the drift allowed between the windows beyond their "
+               "sampling error, relative"),
       }};
 }
 

@@ -28,6 +28,11 @@ namespace {
 /// flow past the flag shortens them; so it takes kEdgeSteps of them.
 constexpr long kEdgeSteps = 20;
 
+/// How often a run with run.until = "settled" judges its record: an eighth of the section
+/// 4 flag's period, so that it stops within that of settling, at a cost (one pass over
+/// the samples) far below a time unit's fluid steps.
+constexpr double kSettleCheckDt = 1.0;
+
 } // namespace
 
 std::string running_edge_warning(const Params& p, const CouplingCost& cost,
@@ -114,9 +119,15 @@ public:
           throw;
         }
         const double t1 = system_.time();
-        const bool last = t1 >= t_end * (1 - 1e-12);
+        const bool settled = settled_by(t1);
+        const bool last = t1 >= t_end * (1 - 1e-12) || settled;
         sample_if_due(t1, last);
+        if (settled) {
+          stop_settled(t1, progress);
+          break;
+        }
         if (checkpoint_if_due(t1, last, control)) break;
+        if (last) checkpoint_at_cap();
         prog.update(t1, [&] { return progress_details(); });
       }
     } catch (const SolverError& e) {
@@ -146,6 +157,9 @@ public:
         out_.flag_samples.push_back(sample_from_row(r));
   }
 
+  /// A branch's switch time: the settle test judges only the record after it.
+  void set_settle_after(double t) { out_.settle_after = t; }
+
   /// The fluid step the run will take next (after resume: the checkpoint's).
   double dt() const { return system_.dt(); }
 
@@ -174,6 +188,42 @@ private:
     emit(is_field, last || (every > 0 && fields.index() % every == 0));
     schedule_.samples.pass(t1);
     fields.pass(t1);
+  }
+
+  /// run.until = "settled": judges the first flag's record every kSettleCheckDt; true
+  /// once it has settled (the verdict is kept for the summary).
+  bool settled_by(double t1) {
+    if (p_.run.until != RunUntil::Settled || system_.flag_count() == 0) return false;
+    if (t1 < next_settle_check_) return false;
+    next_settle_check_ = t1 + kSettleCheckDt;
+    analysis::SettleVerdict v =
+        postprocess::judge_record(p_, out_.flag_samples, out_.settle_after);
+    if (!v.settled) return false;
+    out_.settle = std::move(v);
+    return true;
+  }
+
+  /// A settled stop: a checkpoint at the stop (when the case takes checkpoints), from
+  /// which a neighbour can branch or the run continue.
+  void stop_settled(double t1, bool progress) {
+    if (p_.coupling.checkpoint_dt > 0) checkpoint_now();
+    if (progress)
+      fmt::print(stderr, "\npiezoflag run: settled at t = {:.6g} (run.t_end = {:g}): {}\n", t1,
+                 p_.run.t_end, out_.settle->reason);
+  }
+
+  /// run.until = "settled" reached its cap unsettled: a checkpoint at the cap, so that the
+  /// run continues from there when the cap is raised (`run --restart DIR --set
+  /// run.t_end=...`, or a sweep whose cap went up).
+  void checkpoint_at_cap() {
+    if (p_.run.until == RunUntil::Settled && p_.coupling.checkpoint_dt > 0) checkpoint_now();
+  }
+
+  /// A checkpoint off the schedule (at a settled stop, at the cap).
+  void checkpoint_now() {
+    Checkpoint c = system_.save();
+    schedule_.save(c);
+    if (sink_ && sink_->on_checkpoint) sink_->on_checkpoint(c);
   }
 
   /// Takes a checkpoint when one is due; true when the run stops there (--stop-at).
@@ -207,6 +257,7 @@ private:
   CoupledSchedule schedule_;
   const FsiSink* sink_;
   FsiOutput out_;
+  double next_settle_check_ = 0;
 };
 
 } // namespace
@@ -232,6 +283,7 @@ FsiOutput simulate_fsi(const Params& p, const FsiSink* sink, bool progress,
     run.resume(*control->resume);
     run.set_prior_rows(control->prior_rows);
   }
+  if (control && !control->branch.is_null()) run.set_settle_after(control->branch.at("t"));
   return run.run(control, progress);
 }
 
@@ -376,6 +428,7 @@ int write_fsi_run(const Params& p, const std::filesystem::path& dir, bool progre
   CoupledRun run(p, std::move(fluid), &sink);
   if (resume)
     check_and_resume(p, control.records.empty() ? dir : control.records, *control.resume, run);
+  if (!control.branch.is_null()) run.set_settle_after(control.branch.at("t"));
   if (control.on_checked) control.on_checked();
   output::TimeSeriesCsv csv =
       resume ? output::TimeSeriesCsv::resume(dir / "timeseries.csv", columns, t_keep)

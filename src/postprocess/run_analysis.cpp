@@ -9,8 +9,10 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "analysis/cycles.hpp"
 #include "analysis/dmd.hpp"
 #include "analysis/harmonics.hpp"
+#include "analysis/settle.hpp"
 #include "analysis/response_mode.hpp"
 #include "analysis/spectrum.hpp"
 #include "analysis/time_series.hpp"
@@ -29,85 +31,6 @@ using namespace piezoflag::analysis; // the numerics this file strings together
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-/// One cycle between two successive upward crossings.
-struct Cycle {
-  double t0 = 0, t1 = 0, p2p = 0, mean = 0;
-  double period() const { return t1 - t0; }
-};
-
-double trapezoid_mean(std::span<const double> t, std::span<const double> y, double a, double b) {
-  // Linear interpolation between samples, so partial first and last intervals count.
-  auto at = [&](double tt) {
-    const auto it = std::upper_bound(t.begin(), t.end(), tt);
-    const std::size_t j = std::clamp<std::size_t>(std::size_t(it - t.begin()), 1, t.size() - 1);
-    const double w = (tt - t[j - 1]) / (t[j] - t[j - 1]);
-    return y[j - 1] + std::clamp(w, 0.0, 1.0) * (y[j] - y[j - 1]);
-  };
-  double acc = 0, prev_t = a, prev_y = at(a);
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    if (t[k] <= a) continue;
-    if (t[k] >= b) break;
-    acc += 0.5 * (prev_y + y[k]) * (t[k] - prev_t);
-    prev_t = t[k];
-    prev_y = y[k];
-  }
-  acc += 0.5 * (prev_y + at(b)) * (b - prev_t);
-  return acc / (b - a);
-}
-
-void extrema(std::span<const double> t, std::span<const double> y, double a, double b, double& lo,
-             double& hi) {
-  lo = INFINITY;
-  hi = -INFINITY;
-  for (std::size_t k = 0; k < t.size(); ++k)
-    if (t[k] >= a && t[k] <= b) {
-      lo = std::min(lo, y[k]);
-      hi = std::max(hi, y[k]);
-    }
-}
-
-/// Upward crossings of `level` with hysteresis h: the signal must have been below
-/// level - h, and the crossing is its last upward passage of the level before it rises
-/// above level + h (linear interpolation).
-std::vector<double> upward_crossings(std::span<const double> t, std::span<const double> y,
-                                     double level, double h) {
-  std::vector<double> c;
-  bool armed = false;
-  double last_pass = NAN;
-  for (std::size_t k = 1; k < t.size(); ++k) {
-    if (y[k - 1] < level && y[k] >= level)
-      last_pass = t[k - 1] + (level - y[k - 1]) / (y[k] - y[k - 1]) * (t[k] - t[k - 1]);
-    if (y[k] < level - h) armed = true;
-    if (armed && y[k] > level + h && std::isfinite(last_pass)) {
-      c.push_back(last_pass);
-      armed = false;
-    }
-  }
-  return c;
-}
-
-std::vector<Cycle> cycles_of(std::span<const double> t, std::span<const double> y,
-                             const std::vector<double>& crossings) {
-  std::vector<Cycle> out;
-  for (std::size_t k = 0; k + 1 < crossings.size(); ++k) {
-    Cycle c;
-    c.t0 = crossings[k];
-    c.t1 = crossings[k + 1];
-    double lo, hi;
-    extrema(t, y, c.t0, c.t1, lo, hi);
-    c.p2p = hi - lo;
-    c.mean = trapezoid_mean(t, y, c.t0, c.t1);
-    out.push_back(c);
-  }
-  return out;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 void check_history(std::span<const double> t, std::span<const double> y) {
   if (t.size() != y.size() || t.size() < 4)
@@ -143,11 +66,11 @@ SteadyWindow steady_window(std::span<const double> t, std::span<const double> y,
   const double t_half = 0.5 * (t_start + t.back());
   const double level = trapezoid_mean(t, y, from ? *from : t_half, t.back());
   double lo, hi;
-  extrema(t, y, from ? *from : t_half, t.back(), lo, hi);
+  window_extrema(t, y, from ? *from : t_half, t.back(), lo, hi);
   const double scale = std::max({std::abs(lo), std::abs(hi), 1e-300});
   if (hi - lo <= 1e-9 * scale)
     return static_window(t, from, "static: no oscillation in the record; last quarter", t_start);
-  std::vector<double> cr = upward_crossings(t, y, level, kDefaultHysteresis * (hi - lo));
+  std::vector<double> cr = level_crossings(t, y, level, kDefaultHysteresis * (hi - lo));
   if (from) std::erase_if(cr, [&](double c) { return c < *from; });
   std::erase_if(cr, [&](double c) { return c < t_start; });
   if (cr.size() < 3)
@@ -528,7 +451,7 @@ TipStatistics tip_statistics(const FlagRecord& r, const SteadyWindow& w) {
   const std::vector<double>& t = r.t;
   const double a = w.t_begin, b = w.t_end;
   TipStatistics s;
-  extrema(t, r.y, a, b, s.lo, s.hi);
+  window_extrema(t, r.y, a, b, s.lo, s.hi);
   s.mean = trapezoid_mean(t, r.y, a, b);
   s.cp = window_average_rate(t, r.wr, a, b);
   s.mi.periods = w.periods;
@@ -647,12 +570,27 @@ void write_analysis(const fs::path& dir, const AnalyzeOptions& opt, const nlohma
   output::write_json_atomically(dir / "summary.json", sum);
 }
 
+/// The window: from --from, else the settle test's windows of a settled run, else detected.
+SteadyWindow analysis_window(const FlagRecord& r, const AnalyzeOptions& opt) {
+  const bool settled = !opt.from && opt.settled_from && *opt.settled_from >= r.t.front() &&
+                       *opt.settled_from < r.t.back();
+  if (!settled) return steady_window(r.t, r.y, opt.from, opt.after);
+  // A crossing a sample before the settle test's own may fall just outside it.
+  const double from = *opt.settled_from - 1e-9 * std::max(1.0, std::abs(*opt.settled_from));
+  SteadyWindow w = steady_window(r.t, r.y, std::max(from, r.t.front()), opt.after);
+  w.detected = true;
+  w.how = fmt::format("settled: the settle test's two windows, from t = {:.6g} ({} whole "
+                      "periods)",
+                      *opt.settled_from, w.periods);
+  return w;
+}
+
 } // namespace
 
 nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const AnalyzeOptions& opt) {
   std::vector<std::string> notes;
   const FlagRecord r = read_flag_record(dir, p, opt, notes);
-  const SteadyWindow w = steady_window(r.t, r.y, opt.from, opt.after);
+  const SteadyWindow w = analysis_window(r, opt);
   const TipStatistics s = tip_statistics(r, w);
   nlohmann::json j = statistics_json(dir, opt, r, w, s);
   if (!r.ts.torn_row().empty()) notes.push_back(r.ts.torn_row());
@@ -680,6 +618,38 @@ nlohmann::json analyze_run_output(const fs::path& dir, const Params& p, const An
     j["run_status"] = (*sum)["status"];
   if (opt.write_files) write_analysis(dir, opt, j, fa, s);
   return j;
+}
+
+std::string settle_scan_csv(const fs::path& dir, const Params& p, double step, int periods,
+                            double tolerance) {
+  if (!(step > 0)) throw InputError(fmt::format("settle scan: step {} must be > 0", step));
+  std::vector<std::string> notes;
+  const FlagRecord r = read_flag_record(dir, p, AnalyzeOptions{}, notes);
+  SettleOptions o;
+  o.periods = periods > 0 ? periods : p.run.settle_periods;
+  o.tolerance = tolerance > 0 ? tolerance : p.run.settle_tolerance;
+  std::string csv = "t,settled,state";
+  for (const char* w : {"a", "b"})
+    for (const char* k : {"t_begin", "t_end", "cycles", "omega", "omega_se", "p2p", "p2p_se",
+                          "mean", "mean_se", "cp", "cp_se", "mode"})
+      csv += fmt::format(",{}_{}", w, k);
+  csv += "\n";
+  auto window = [](const WindowStats& w) {
+    return fmt::format(",{:.9g},{:.9g},{},{:.9g},{:.4g},{:.9g},{:.4g},{:.9g},{:.4g},{:.9g},{:.4g},{}",
+                       w.t_begin, w.t_end, w.cycles, w.omega, w.omega_se, w.p2p, w.p2p_se, w.mean,
+                       w.mean_se, w.cp, w.cp_se, w.mode);
+  };
+  std::size_t n = 0;
+  for (double tc = step; tc <= r.t.back() + 1e-9; tc += step) {
+    while (n < r.t.size() && r.t[n] <= tc + 1e-12)
+      ++n;
+    if (n < 4) continue;
+    const std::span<const double> t(r.t.data(), n), y(r.y.data(), n), w(r.wr.data(), n);
+    const SettleVerdict v = judge_settled(t, y, w, 0.0, o);
+    csv += fmt::format("{:.9g},{},{}", tc, v.settled ? 1 : 0, v.state);
+    csv += window(v.earlier) + window(v.later) + "\n";
+  }
+  return csv;
 }
 
 } // namespace piezoflag::postprocess

@@ -57,6 +57,9 @@ SteadyWindow steady_window(std::span<const double> t, std::span<const double> y,
 struct AnalyzeOptions {
   std::optional<double> from;  ///< start of the window (default: detected)
   std::optional<double> after; ///< detect the window after this time only (a branch's switch)
+  /// The run settled (summary.json "settle"): the window starts at the settle test's two
+  /// windows, unless `from` is given.
+  std::optional<double> settled_from;
   int flag = 0;               ///< which flag of a multi-flag run (0-based)
   int dmd_rank = 0;           ///< SVD truncation rank; 0 = automatic
   bool write_files = true;    ///< write analysis.json, the CSVs, and update summary.json
@@ -77,5 +80,14 @@ void check_run_directory(const std::filesystem::path& dir);
 /// out-of-range option.
 nlohmann::json analyze_run_output(const std::filesystem::path& dir, const Params& p,
                                   const AnalyzeOptions& opt = {});
+
+/// The settle test (analysis/settle.hpp, with the case's run.settle_periods and
+/// run.settle_tolerance unless `periods` > 0 / `tolerance` > 0) applied to the record of
+/// `dir` as it stood at each of t = step, 2 step, ... up to its end: what a run with
+/// run.until = "settled" would have said at each check, for measuring the test on long
+/// records. CSV text: t, verdict (1/0), state, then for each window (a_, b_) t_begin,
+/// t_end, cycles, omega, omega_se, p2p, p2p_se, mean, mean_se, cp, cp_se, mode.
+std::string settle_scan_csv(const std::filesystem::path& dir, const Params& p, double step,
+                            int periods = 0, double tolerance = 0);
 
 } // namespace piezoflag::postprocess

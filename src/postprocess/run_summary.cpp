@@ -162,6 +162,54 @@ std::vector<Sample> flag_rows(const CoupledRecord& out, std::size_t m) {
 }
 } // namespace
 
+analysis::SettleOptions settle_options(const Params& p) {
+  analysis::SettleOptions o;
+  o.periods = p.run.settle_periods;
+  o.tolerance = p.run.settle_tolerance;
+  return o;
+}
+
+analysis::SettleVerdict judge_record(const Params& p, const std::vector<Sample>& samples,
+                                     double after) {
+  std::vector<double> t, tip, wr;
+  t.reserve(samples.size()), tip.reserve(samples.size()), wr.reserve(samples.size());
+  for (const Sample& s : samples) {
+    if (!(s.t > after)) continue;
+    t.push_back(s.t);
+    tip.push_back(s.tip_y);
+    wr.push_back(s.w_r);
+  }
+  return analysis::judge_settled(t, tip, wr, p.flag.position[1], settle_options(p));
+}
+
+namespace {
+nlohmann::json window_json(const analysis::WindowStats& w) {
+  return {{"window", {w.t_begin, w.t_end}}, {"cycles", w.cycles},
+          {"omega", w.omega},               {"omega_stderr", w.omega_se},
+          {"tip_amplitude_p2p", w.p2p},     {"p2p_stderr", w.p2p_se},
+          {"tip_mean_y", w.mean},           {"mean_stderr", w.mean_se},
+          {"Cp", w.cp},                     {"cp_stderr", w.cp_se},
+          {"mode", w.mode}};
+}
+} // namespace
+
+nlohmann::json settle_json(const analysis::SettleVerdict& v, const analysis::SettleOptions& o,
+                           bool stopped_early) {
+  nlohmann::json j{{"verdict", v.settled ? "settled" : "not settled"},
+                   {"state", v.state},
+                   {"reason", v.reason},
+                   {"periods", o.periods},
+                   {"tolerance", o.tolerance},
+                   {"z", o.z},
+                   {"stopped_early", stopped_early}};
+  if (!v.state.empty()) {
+    j["window"] = {v.t_begin(), v.t_end()};
+    j["earlier"] = window_json(v.earlier);
+    j["later"] = window_json(v.later);
+  }
+  return j;
+}
+
 nlohmann::json coupled_summary(const Params& p, const CoupledRecord& out,
                                const FluidModel& fluid) {
   nlohmann::json j;
@@ -177,6 +225,16 @@ nlohmann::json coupled_summary(const Params& p, const CoupledRecord& out,
                           "settling_reason", "max_constraint_err",
                           "energy_balance", "warnings"})
       if (f.contains(k)) j[k] = f[k];
+    // One verdict on whether the run has settled: the settle test's, on the whole record
+    // (or the one the run stopped on).
+    if (out.flag_samples.size() >= 4) {
+      const analysis::SettleVerdict v =
+          out.settle ? *out.settle : judge_record(p, out.flag_samples, out.settle_after);
+      const bool early = out.settle && v.settled && !t.empty() && t.back() < p.run.t_end;
+      j["settle"] = settle_json(v, settle_options(p), early);
+      j["settling"] = v.settled ? "settled" : "not settled";
+      j["settling_reason"] = v.reason;
+    }
     // Every further flag's balance from its own columns (the first one's is above).
     for (std::size_t m = 1; m < all_flags(p).size(); ++m)
       add_energy_balance(j, flag_rows(out, m), fmt::format("flag{}", m + 1));

@@ -5,11 +5,14 @@
 /// `analyze`, run at the end of `run`, replaces mode and omega by its steady-window values), each
 /// body's force coefficients, and what the run cost.
 
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "analysis/settle.hpp"
 #include "coupling/coupled_system.hpp"
 #include "piezoflag/fluid_model.hpp"
 #include "piezoflag/params.hpp"
@@ -44,11 +47,31 @@ struct CoupledRecord {
   std::string status = "complete"; ///< or "partial"
   std::string reason;              ///< why partial
   double wall_seconds = 0;
+  /// run.until = "settled": the verdict the run stopped on (or its last, at the cap); the
+  /// summary judges the whole record itself otherwise.
+  std::optional<analysis::SettleVerdict> settle;
+  /// A branch: the switch time, after which alone the settle test judges the record (the
+  /// rows before it are the source's, of another case). -inf: the whole record.
+  double settle_after = -INFINITY;
   /// Column index by name (-1 if absent).
   int column(const std::string& name) const;
   /// One column over all rows (empty if absent).
   std::vector<double> series(const std::string& name) const;
 };
+
+/// The settle test's options of a case (run.settle_periods, run.settle_tolerance).
+analysis::SettleOptions settle_options(const Params& p);
+
+/// The first flag's settle verdict on a coupled record (analysis::judge_settled), on the
+/// samples after `after` only.
+analysis::SettleVerdict judge_record(const Params& p, const std::vector<Sample>& samples,
+                                     double after = -INFINITY);
+
+/// summary.json's "settle": the verdict, its state and reason, the two windows compared
+/// (span "window"; "earlier", "later" with their statistics and standard errors), the
+/// options, and "stopped_early" (the run stopped on it before run.t_end).
+nlohmann::json settle_json(const analysis::SettleVerdict& v, const analysis::SettleOptions& o,
+                           bool stopped_early);
 
 /// A coupled run: the first flag's summary, each body's mean cd, lift amplitude and
 /// Strouhal number over the second half, the grid, the coupling's settings and its cost.

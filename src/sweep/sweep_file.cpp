@@ -76,8 +76,8 @@ Assignment make_assignment(const std::filesystem::path& file, const std::string&
 }
 
 constexpr std::array<std::string_view, 4> kRangeKeys{"from", "to", "count", "spacing"};
-constexpr std::array<std::string_view, 7> kSweepKeys{"base", "out",  "jobs", "mode",
-                                                     "set",  "vary", "case"};
+constexpr std::array<std::string_view, 8> kSweepKeys{"base", "out",  "jobs", "mode",
+                                                     "seed", "set",  "vary", "case"};
 
 /// A table with any of the range keys is a range, not a group of keys: no case-file key
 /// is named from, to, count or spacing (fluid.lines' from/to sit in an array of tables).
@@ -309,6 +309,25 @@ void read_mode(const std::filesystem::path& file, const toml::table& sweep, Swee
          fmt::format("sweep.mode = \"{}\" is not allowed: allowed \"product\", \"list\"", text));
 }
 
+void read_seed(const std::filesystem::path& file, const toml::table& sweep, SweepSpec& spec) {
+  const toml::node* seed = sweep.get("seed");
+  if (!seed) return;
+  const std::string text = require_string(file, *seed, "sweep.seed");
+  if (text == "neighbour")
+    spec.seed = Seed::Neighbour;
+  else if (text == "both")
+    spec.seed = Seed::Both;
+  else if (text != "rest")
+    fail(file, *seed,
+         fmt::format("sweep.seed = \"{}\" is not allowed: allowed \"rest\", \"neighbour\", "
+                     "\"both\"",
+                     text));
+  if (spec.seed != Seed::Rest && spec.mode != Mode::Product)
+    fail(file, *seed,
+         "sweep.seed = \"neighbour\" or \"both\" needs mode = \"product\": a neighbour is "
+         "the case one value away along a varied key");
+}
+
 void read_jobs(const std::filesystem::path& file, const toml::table& sweep, SweepSpec& spec) {
   const toml::node* jobs = sweep.get("jobs");
   if (!jobs) return;
@@ -404,7 +423,8 @@ SweepSpec parse_sweep(std::string_view text, const std::filesystem::path& file) 
   for (auto&& [k, v] : sweep)
     if (std::find(kSweepKeys.begin(), kSweepKeys.end(), k.str()) == kSweepKeys.end())
       fail(file, v,
-           fmt::format("unknown key sweep.{}: allowed base, out, jobs, mode, set, vary, case",
+           fmt::format("unknown key sweep.{}: allowed base, out, jobs, mode, seed, set, vary, "
+                       "case",
                        k.str()));
 
   SweepSpec spec;
@@ -413,6 +433,7 @@ SweepSpec parse_sweep(std::string_view text, const std::filesystem::path& file) 
   read_paths(file, sweep, spec);
   read_jobs(file, sweep, spec);
   read_mode(file, sweep, spec);
+  read_seed(file, sweep, spec);
 
   std::vector<Leaf> set;
   if (const toml::node* s = sweep.get("set"))

@@ -9,6 +9,7 @@
 ///     out = "runs/sweep_heave"            # relative to the working directory
 ///     jobs = 2                            # local parallel jobs (default: the cores)
 ///     mode = "product"                    # "product" (default) | "list"
+///     seed = "rest"                       # "rest" (default) | "neighbour" | "both"
 ///     [sweep.set]
 ///     "run.t_end" = 60.0
 ///     [sweep.vary]                        # product mode: the last key varies fastest
@@ -28,6 +29,11 @@ namespace piezoflag::sweep {
 
 /// How the cases are made: the Cartesian product of [sweep.vary], or [[sweep.case]] as listed.
 enum class Mode { Product, List };
+
+/// Where a case starts: from rest; from its settled neighbour's last checkpoint (a branch,
+/// `run --restart SRC --out DIR --set ...`) where one exists; or both, each seeded case also
+/// run from rest, so that the table shows where the two land on different states.
+enum class Seed { Rest, Neighbour, Both };
 
 /// Spacing of a range `{ from, to, count, spacing }`.
 enum class Spacing { Linear, Log };
@@ -59,6 +65,7 @@ struct SweepSpec {
   std::filesystem::path out;  ///< the sweep directory (default: the sweep file's stem)
   int jobs = 0;               ///< local parallel jobs; 0 = not given (the cores)
   Mode mode = Mode::Product;
+  Seed seed = Seed::Rest;               ///< [sweep] seed
   std::vector<Assignment> set;          ///< [sweep.set], in file order
   std::vector<std::string> varied_keys; ///< in file order
   std::vector<SweepCase> cases;         ///< in expansion order

@@ -214,6 +214,33 @@ constexpr std::array<std::pair<const char*, const char*>, 5> kSummaryFallback{
      {"cp", "Cp"},
      {"mode", "response_mode"}}};
 
+/// The settle verdict's columns (summary.json "settle"; settle_window_* its two windows'
+/// span), after wall_time, and the time the run reached.
+constexpr std::array<const char*, 7> kSettleKeys{
+    "settling", "settle_state", "settle_window_begin", "settle_window_end", "t_reached",
+    "seeded_from", "seeded_at"};
+
+/// The settle columns of a summary (absent where it has none).
+void take_settle(json& r, const std::optional<json>& summary) {
+  if (!summary) return;
+  if (const auto t = summary->find("t_reached"); t != summary->end() && t->is_number())
+    r["t_reached"] = *t;
+  // A case started from a neighbour's settled state (sweep.seed): which one, and when.
+  if (const auto b = summary->find("branched_from"); b != summary->end() && b->is_object()) {
+    if (const auto run = b->find("run"); run != b->end() && run->is_string())
+      r["seeded_from"] = fs::path(run->get<std::string>()).filename().string();
+    if (const auto t = b->find("t"); t != b->end() && t->is_number()) r["seeded_at"] = *t;
+  }
+  const auto s = summary->find("settle");
+  if (s == summary->end() || !s->is_object()) return;
+  r["settling"] = s->value("verdict", "");
+  r["settle_state"] = s->value("state", "");
+  if (const auto w = s->find("window"); w != s->end() && w->is_array() && w->size() == 2) {
+    r["settle_window_begin"] = (*w)[0];
+    r["settle_window_end"] = (*w)[1];
+  }
+}
+
 // ---------------------------------------------------------------- the local job pool
 
 /// What the job pool needs besides the spec.
@@ -226,6 +253,12 @@ struct Pool {
   std::string prefix; ///< "rank 1: " under mpirun with several ranks
   /// Per case, what the sweep adds to its --set list (the default checkpoint interval).
   const std::vector<std::vector<std::string>>* extra = nullptr;
+  /// Per case, its hash with run.t_end left out (continuation_hash) and its run.t_end: a
+  /// case that differs from the one on disk only by a raised cap continues.
+  const std::vector<std::string>* continuations = nullptr;
+  const std::vector<double>* t_ends = nullptr;
+  /// sweep.seed = neighbour: per case, the neighbour it may start from (seed_sources).
+  const std::vector<std::optional<std::size_t>>* seeds = nullptr;
 };
 
 /// Where the cases come from: next() gives the next case to start (none: no more), and
@@ -242,7 +275,57 @@ struct Running {
   Stopwatch start;
   std::unique_ptr<output::RunDirectoryLock> lock;
   bool restarted = false; ///< the child is `run --restart` from the case's checkpoint
+  bool seeded = false;    ///< the child is a branch from a neighbour's checkpoint
 };
+
+/// sweep.seed = "both": the same sweep from rest, in OUT/rest.
+SweepSpec rest_twin(const SweepSpec& spec) {
+  SweepSpec rest = spec;
+  rest.seed = Seed::Rest;
+  rest.out = spec.out / "rest";
+  return rest;
+}
+
+/// Whether a run of case `from` can be branched into case `to`: they differ in exactly one
+/// varied key, one a branch may change (keys_a_branch_may_change), and both have the
+/// inductor or neither (its current carries over).
+bool can_branch(const SweepSpec& spec, const std::vector<Params>& params, std::size_t from,
+                std::size_t to) {
+  const auto& allowed = keys_a_branch_may_change();
+  int differing = 0;
+  for (std::size_t k = 0; k < spec.varied_keys.size(); ++k) {
+    if (spec.cases[from].varied[k].value == spec.cases[to].varied[k].value) continue;
+    if (std::find(allowed.begin(), allowed.end(), spec.varied_keys[k]) == allowed.end())
+      return false;
+    ++differing;
+  }
+  return differing == 1 &&
+         (params[from].circuit.omega0 > 0) == (params[to].circuit.omega0 > 0);
+}
+
+/// sweep.seed: each case's neighbour, the nearest earlier case it can branch from (the
+/// previous value of the fastest key that allows it: along a row first, else down a
+/// column), or none (the first of each chain starts from rest).
+std::vector<std::optional<std::size_t>> seed_sources(const SweepSpec& spec,
+                                                     const std::vector<Params>& params) {
+  std::vector<std::optional<std::size_t>> seeds(spec.cases.size());
+  if (spec.seed == Seed::Rest) return seeds;
+  for (std::size_t i = 1; i < spec.cases.size(); ++i)
+    for (std::size_t j = i; j-- > 0;)
+      if (can_branch(spec, params, j, i)) {
+        seeds[i] = j;
+        break;
+      }
+  return seeds;
+}
+
+/// The hash of a case with its cap (run.t_end) left out: what a case continued to a later
+/// run.t_end is recognised by.
+std::string continuation_hash(const Params& p) {
+  Params q = p;
+  q.run.t_end = 1;
+  return case_hash(q);
+}
 
 std::string case_label(const SweepSpec& spec, std::size_t i) {
   std::vector<std::string> values;
@@ -286,25 +369,78 @@ bool can_restart(const fs::path& dir, const std::string& hash) {
 /// DIR/sweep_case.json: what the case is (its overrides and hash) and how far it got. The
 /// status turns "complete" only once the child has exited: `run` writes summary.json
 /// before analysis.json, so summary.json alone does not say the child finished.
-void write_case_mark(const SweepSpec& spec, std::size_t i, const std::string& hash,
-                     const std::string& status) {
-  output::write_json_atomically(case_dir(spec, i) / "sweep_case.json",
-                                {{"index", i},
-                                 {"hash", hash},
-                                 {"status", status},
-                                 {"base", fs::absolute(spec.base).string()},
-                                 {"overrides", spec.overrides(spec.cases[i])}});
+void write_case_mark(const Pool& pool, std::size_t i, const std::string& status) {
+  const SweepSpec& spec = *pool.spec;
+  json mark{{"index", i},
+            {"hash", (*pool.hashes)[i]},
+            {"status", status},
+            {"base", fs::absolute(spec.base).string()},
+            {"overrides", spec.overrides(spec.cases[i])}};
+  if (pool.continuations) mark["continuation"] = (*pool.continuations)[i];
+  if (pool.t_ends) mark["t_end"] = (*pool.t_ends)[i];
+  output::write_json_atomically(case_dir(spec, i) / "sweep_case.json", mark);
+}
+
+/// What a complete case on disk that differs from case i only by its cap (run.t_end,
+/// raised since) needs: nothing (it stopped once settled, before either cap), to continue
+/// from its checkpoint to the new cap, or to start over (none of these applies).
+enum class Extension { None, Settled, Continue };
+Extension extension_of(const fs::path& dir, const Pool& pool, std::size_t i) {
+  if (!pool.continuations || !pool.t_ends) return Extension::None;
+  const auto mark = read_json_object(dir / "sweep_case.json");
+  const auto summary = read_json_object(dir / "summary.json");
+  if (!mark || !summary || mark->value("status", "") != "complete" ||
+      summary->value("status", "") != "complete" ||
+      mark->value("continuation", "") != (*pool.continuations)[i])
+    return Extension::None;
+  const auto t_end = mark->find("t_end");
+  if (t_end == mark->end() || !t_end->is_number() ||
+      !(t_end->get<double>() < (*pool.t_ends)[i]))
+    return Extension::None;
+  const auto settle = summary->find("settle");
+  if (settle != summary->end() && settle->is_object() &&
+      settle->value("verdict", "") == "settled" && settle->value("stopped_early", false))
+    return Extension::Settled;
+  return fs::exists(dir / "checkpoint.h5") ? Extension::Continue : Extension::None;
+}
+
+/// The varied keys' overrides in which case i differs from case j (one, for a neighbour).
+std::vector<std::string> changed_overrides(const SweepSpec& spec, std::size_t j, std::size_t i) {
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < spec.varied_keys.size(); ++k)
+    if (spec.cases[i].varied[k].value != spec.cases[j].varied[k].value)
+      out.push_back(spec.cases[i].varied[k].override_text());
+  return out;
+}
+
+/// Whether case j can seed a neighbour now: complete, stopped once settled (so that its
+/// last checkpoint lies before the cap and holds the settled state).
+bool seed_usable(const Pool& pool, std::size_t j) {
+  const fs::path dir = case_dir(*pool.spec, j);
+  if (!case_is_complete(dir, (*pool.hashes)[j]) || !fs::exists(dir / "checkpoint.h5"))
+    return false;
+  const auto summary = read_json_object(dir / "summary.json");
+  const auto settle = summary ? summary->find("settle") : summary->end();
+  return summary && settle != summary->end() && settle->is_object() &&
+         settle->value("verdict", "") == "settled" && settle->value("stopped_early", false);
 }
 
 /// `EXE run BASE --out DIR -q --set k=v ...` (or, `restart`, `EXE run --restart DIR -q`)
 /// with stdout and stderr in DIR/run.log (appended to on a restart, so the log of the part
 /// before the kill stays). Returns the pid, or -1 with `error` set when the spawn failed.
-pid_t spawn_case(const Pool& pool, std::size_t i, bool restart, std::string& error) {
+pid_t spawn_case(const Pool& pool, std::size_t i, bool restart, std::string& error,
+                 double extend_to = -1, std::optional<std::size_t> seed = std::nullopt) {
   const SweepSpec& spec = *pool.spec;
   const fs::path dir = case_dir(spec, i);
   std::vector<std::string> args{pool.exe.string(), "run"};
-  if (restart) {
+  if (seed) {
+    args.insert(args.end(), {"--restart", case_dir(spec, *seed).string(), "--out", dir.string(),
+                             "-q"});
+    for (const std::string& o : changed_overrides(spec, *seed, i))
+      args.insert(args.end(), {"--set", o});
+  } else if (restart) {
     args.insert(args.end(), {"--restart", dir.string(), "-q"});
+    if (extend_to > 0) args.insert(args.end(), {"--set", fmt::format("run.t_end={}", extend_to)});
   } else {
     args.insert(args.end(), {fs::absolute(spec.base).string(), "--out", dir.string(), "-q"});
     std::vector<std::string> sets = spec.overrides(spec.cases[i]);
@@ -329,7 +465,7 @@ pid_t spawn_case(const Pool& pool, std::size_t i, bool restart, std::string& err
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(),
                                    O_WRONLY | O_CREAT | O_NOFOLLOW |
-                                       (restart ? O_APPEND : O_TRUNC),
+                                       (restart && !seed ? O_APPEND : O_TRUNC),
                                    0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   pid_t pid = -1;
@@ -408,7 +544,7 @@ void prepare_fresh(const Pool& pool, std::size_t i) {
     if (e.is_symlink() || !e.is_regular_file()) continue;
     if (output::is_run_owned_file(name) || is_sweep_owned_file(name)) fs::remove(e.path());
   }
-  write_case_mark(*pool.spec, i, (*pool.hashes)[i], "running");
+  write_case_mark(pool, i, "running");
 }
 
 /// Runs the cases `source` gives, at most pool.jobs at once; cases complete from an earlier
@@ -421,19 +557,26 @@ std::vector<CaseRecord> run_share(const Pool& pool, const CaseSource& source) {
   std::vector<Running> running;
   std::size_t done = 0;
   bool exhausted = false;
+  std::vector<std::size_t> waiting; ///< cases held back until their seed has finished
+  bool wait_for_seeds = true;
+  auto finished = [&](std::size_t j) {
+    return std::any_of(records.begin(), records.end(),
+                       [j](const CaseRecord& r) { return r.index == j; });
+  };
   auto report = [&](std::size_t i, const std::string& what) {
     ++done;
     fmt::print(stderr, "{}[{}] {}: {}\n", pool.prefix, done, case_label(spec, i), what);
   };
-  auto launch = [&](std::size_t i, std::unique_ptr<output::RunDirectoryLock> lock, bool restart) {
+  auto launch = [&](std::size_t i, std::unique_ptr<output::RunDirectoryLock> lock, bool restart,
+                    double extend_to = -1, std::optional<std::size_t> seed = std::nullopt) {
     std::string error;
-    const pid_t pid = spawn_case(pool, i, restart, error);
+    const pid_t pid = spawn_case(pool, i, restart, error, extend_to, seed);
     if (pid < 0) {
       records.push_back({i, "failed", false, json::object()});
       report(i, "failed (" + error + ")");
       return;
     }
-    running.push_back({pid, i, Stopwatch(), std::move(lock), restart});
+    running.push_back({pid, i, Stopwatch(), std::move(lock), restart, seed.has_value()});
   };
   auto start = [&](std::size_t i) {
     const fs::path dir = case_dir(spec, i);
@@ -459,9 +602,38 @@ std::vector<CaseRecord> run_share(const Pool& pool, const CaseSource& source) {
       return;
     }
     if (can_restart(dir, hash) && !output::RunDirectoryLock::holder(dir)) {
-      write_case_mark(spec, i, hash, "running");
+      write_case_mark(pool, i, "running");
       launch(i, std::move(lock), true);
       return;
+    }
+    // The same case with its cap raised: a run that settled before the old cap stands; one
+    // that reached it continues from its checkpoint instead of starting over.
+    switch (extension_of(dir, pool, i)) {
+    case Extension::Settled:
+      write_case_mark(pool, i, "complete");
+      records.push_back({i, "complete", true, read_run_results(dir)});
+      report(i, "skipped (settled before its cap; the raised run.t_end changes nothing)");
+      return;
+    case Extension::Continue:
+      if (output::RunDirectoryLock::holder(dir)) break;
+      write_case_mark(pool, i, "running");
+      fmt::print(stderr, "{}{}: continued from its checkpoint to run.t_end = {:g}\n",
+                 pool.prefix, case_label(spec, i), (*pool.t_ends)[i]);
+      launch(i, std::move(lock), true, (*pool.t_ends)[i]);
+      return;
+    case Extension::None:
+      break;
+    }
+    // A neighbour to start from: once it has settled; while it still runs here, wait.
+    std::optional<std::size_t> seed;
+    if (pool.seeds && (*pool.seeds)[i]) {
+      const std::size_t j = *(*pool.seeds)[i];
+      if (seed_usable(pool, j))
+        seed = j;
+      else if (wait_for_seeds && !finished(j)) {
+        waiting.push_back(i);
+        return;
+      }
     }
     try {
       prepare_fresh(pool, i);
@@ -470,10 +642,26 @@ std::vector<CaseRecord> run_share(const Pool& pool, const CaseSource& source) {
       report(i, fmt::format("failed ({})", e.what()));
       return;
     }
-    launch(i, std::move(lock), false);
+    if (seed) write_case_mark(pool, i, "running");
+    launch(i, std::move(lock), false, -1, seed);
   };
 
-  while (!exhausted || !running.empty()) {
+  while (!exhausted || !running.empty() || !waiting.empty()) {
+    // Cases whose neighbour has finished; with nothing left that could finish one, the
+    // rest start as they can (their seeds run elsewhere, or not at all).
+    if (exhausted && running.empty()) wait_for_seeds = false;
+    std::vector<std::size_t> ready;
+    std::erase_if(waiting, [&](std::size_t i) {
+      const bool go = !wait_for_seeds || finished(*(*pool.seeds)[i]);
+      if (go) ready.push_back(i);
+      return go;
+    });
+    for (std::size_t i : ready) {
+      if (running.size() < static_cast<std::size_t>(pool.jobs))
+        start(i);
+      else
+        waiting.push_back(i);
+    }
     while (!exhausted && running.size() < static_cast<std::size_t>(pool.jobs)) {
       const std::optional<std::size_t> i = source.next();
       if (!i) {
@@ -495,10 +683,12 @@ std::vector<CaseRecord> run_share(const Pool& pool, const CaseSource& source) {
       const fs::path dir = case_dir(spec, r.index);
       // A checkpoint `run --restart` refuses (exit 2: unreadable, or of another build's
       // format) is no reason to lose the case: it starts over.
-      if (r.restarted && WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 2) {
+      if ((r.restarted || r.seeded) && WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 2) {
         // Said here: starting over clears run.log, which holds the refusal.
-        fmt::print(stderr, "{}{}: the restart from {} was refused ({}); starting over\n",
-                   pool.prefix, case_label(spec, r.index), (dir / "checkpoint.h5").string(),
+        fmt::print(stderr, "{}{}: the {} was refused ({}); starting over\n", pool.prefix,
+                   case_label(spec, r.index),
+                   r.seeded ? "start from the neighbour's checkpoint"
+                            : "restart from " + (dir / "checkpoint.h5").string(),
                    last_error_line(dir / "run.log"));
         try {
           prepare_fresh(pool, r.index);
@@ -514,9 +704,11 @@ std::vector<CaseRecord> run_share(const Pool& pool, const CaseSource& source) {
       const std::string status = status_of_exit(wait_status, dir, why);
       const double seconds = r.start.seconds();
       records.push_back({r.index, status, false, read_run_results(dir)});
-      write_case_mark(spec, r.index, (*pool.hashes)[r.index], status);
+      write_case_mark(pool, r.index, status);
       std::string what = fmt::format("{} in {:.1f} s{}", status, seconds,
-                                     r.restarted ? " (restarted from its checkpoint)" : "");
+                                     r.restarted ? " (restarted from its checkpoint)"
+                                     : r.seeded  ? " (from its neighbour's settled state)"
+                                                 : "");
       if (!why.empty()) what += fmt::format(" ({}; see {})", why, (dir / "run.log").string());
       report(r.index, what);
     }
@@ -640,13 +832,21 @@ std::vector<CaseRecord> run_cases(const Pool& pool, const MpiSession& mpi,
   return mine;
 }
 
-int run_sweep(const SweepSpec& spec, const std::vector<std::string>& hashes,
+int run_sweep(const SweepSpec& spec, const std::vector<Params>& params,
+              const std::vector<std::string>& hashes,
               const std::vector<std::vector<std::string>>& extra,
               const std::vector<std::size_t>& selection, const SweepOptions& opt) {
   MpiSession mpi;
   try {
     const int cores = cores_of_rank(mpi);
-    Pool pool{&spec, &hashes, opt.exe, 1, {}, {}, &extra};
+    std::vector<std::string> continuations;
+    std::vector<double> t_ends;
+    for (const Params& p : params) {
+      continuations.push_back(continuation_hash(p));
+      t_ends.push_back(p.run.t_end);
+    }
+    const std::vector<std::optional<std::size_t>> seeds = seed_sources(spec, params);
+    Pool pool{&spec, &hashes, opt.exe, 1, {}, {}, &extra, &continuations, &t_ends, &seeds};
     pool.jobs = opt.jobs > 0 ? opt.jobs : spec.jobs > 0 ? spec.jobs : cores;
     pool.env = child_environment(std::max(1, cores / pool.jobs));
     if (mpi.size() > 1) pool.prefix = fmt::format("rank {}: ", mpi.rank());
@@ -685,6 +885,7 @@ std::vector<std::string> result_columns(std::size_t n_dmd) {
     for (const char* key : kDmdKeys)
       cols.push_back(fmt::format("dmd{}_{}", k, key));
   cols.emplace_back("wall_time");
+  cols.insert(cols.end(), kSettleKeys.begin(), kSettleKeys.end());
   return cols;
 }
 
@@ -704,6 +905,7 @@ json read_run_results(const fs::path& dir) {
   for (const auto& [key, summary_key] : kSummaryFallback)
     take(key, summary, summary_key);
   take("wall_time", summary, "wall_time");
+  take_settle(r, summary);
   return r;
 }
 
@@ -714,7 +916,39 @@ bool case_is_complete(const fs::path& dir, const std::string& hash) {
          mark->value("status", "") == "complete" && mark->value("hash", "") == hash;
 }
 
-std::string sweep_csv(const SweepSpec& spec, const std::vector<CaseRecord>& records) {
+namespace {
+
+/// Two settled runs of one state (a seeded case and its start from rest) agree in omega,
+/// p2p and Cp to twice the settle test's default tolerance, each having drifted by at most
+/// that much; farther apart, or in another mode, they are different states.
+constexpr double kSameStateTolerance = 0.01;
+
+/// "same state", "different state: ..." or "" (not seeded, or a value missing).
+std::string hysteresis_of(const json& seeded, const json& rest) {
+  if (!seeded.contains("seeded_from")) return "";
+  const std::string a = seeded.value("mode", ""), b = rest.value("mode", "");
+  if (a.empty() || b.empty()) return "";
+  if (a != b) return fmt::format("different state: {} from the neighbour, {} from rest", a, b);
+  for (const char* key : {"omega", "amplitude", "cp"}) {
+    if (!seeded.contains(key) || !rest.contains(key) || !seeded[key].is_number() ||
+        !rest[key].is_number())
+      continue;
+    const double x = seeded[key].get<double>(), y = rest[key].get<double>();
+    if (std::abs(x - y) > kSameStateTolerance * std::max(std::abs(x), std::abs(y)))
+      return fmt::format("different state: {} {:.4g} from the neighbour, {:.4g} from rest", key,
+                         x, y);
+  }
+  return "same state";
+}
+
+} // namespace
+
+std::string sweep_csv(const SweepSpec& spec, const std::vector<CaseRecord>& records,
+                      const std::vector<CaseRecord>* rest) {
+  std::vector<const CaseRecord*> rest_by_index(spec.cases.size(), nullptr);
+  if (rest)
+    for (const CaseRecord& r : *rest)
+      if (r.index < rest_by_index.size()) rest_by_index[r.index] = &r;
   std::vector<const CaseRecord*> by_index(spec.cases.size(), nullptr);
   std::size_t n_dmd = 0;
   for (const CaseRecord& r : records) {
@@ -733,6 +967,9 @@ std::string sweep_csv(const SweepSpec& spec, const std::vector<CaseRecord>& reco
     header.push_back(csv_field(key));
   header.emplace_back("status");
   header.insert(header.end(), cols.begin(), cols.end());
+  if (rest)
+    for (const char* c : {"rest_mode", "rest_omega", "rest_amplitude", "rest_cp", "hysteresis"})
+      header.emplace_back(c);
   std::string out = fmt::format("{}\n", fmt::join(header, ","));
 
   for (std::size_t i = 0; i < by_index.size(); ++i) {
@@ -753,6 +990,14 @@ std::string sweep_csv(const SweepSpec& spec, const std::vector<CaseRecord>& reco
         row.push_back(has ? cell_text(dmd[k][key]) : "");
       }
     row.push_back(r.results.contains("wall_time") ? cell_text(r.results["wall_time"]) : "");
+    for (const char* key : kSettleKeys)
+      row.push_back(r.results.contains(key) ? cell_text(r.results[key]) : "");
+    if (rest) {
+      const json twin = rest_by_index[i] ? rest_by_index[i]->results : json::object();
+      for (const char* key : {"mode", "omega", "amplitude", "cp"})
+        row.push_back(twin.contains(key) ? cell_text(twin[key]) : "");
+      row.push_back(csv_field(hysteresis_of(r.results, twin)));
+    }
     out += fmt::format("{}\n", fmt::join(row, ","));
   }
   return out;
@@ -844,9 +1089,29 @@ int sweep_command(const fs::path& file, const SweepOptions& opt) {
   if (opt.collect) {
     if (!fs::is_directory(spec.out))
       throw InputError(fmt::format("sweep --collect: no sweep directory '{}'", spec.out.string()));
-    return finish(spec, collect_records(spec, hashes), true);
+    if (spec.seed == Seed::Both) {
+      const std::vector<CaseRecord> rest = collect_records(rest_twin(spec), hashes);
+      finish(rest_twin(spec), rest, true);
+      output::write_text_atomically(spec.out / "sweep.csv",
+                                    sweep_csv(spec, collect_records(spec, hashes), &rest));
+    }
+    return finish(spec, collect_records(spec, hashes), spec.seed != Seed::Both);
   }
-  return run_sweep(spec, hashes, extra, selection, opt);
+  if (spec.seed != Seed::Both) return run_sweep(spec, params, hashes, extra, selection, opt);
+  // Both: every case from rest first (OUT/rest), then the seeded sweep, then the table
+  // with the two side by side.
+  if (launched_by_mpirun())
+    throw InputError("sweep.seed = \"both\" runs two sweeps one after the other, which mpirun "
+                     "cannot: under mpirun use \"neighbour\", and a copy of the sweep file "
+                     "with seed = \"rest\" and another out for the starts from rest");
+  const int rc_rest = run_sweep(rest_twin(spec), params, hashes, extra, selection, opt);
+  const int rc = run_sweep(spec, params, hashes, extra, selection, opt);
+  if (selection.size() == spec.cases.size()) {
+    const std::vector<CaseRecord> rest = collect_records(rest_twin(spec), hashes);
+    output::write_text_atomically(spec.out / "sweep.csv",
+                                  sweep_csv(spec, collect_records(spec, hashes), &rest));
+  }
+  return rc == 1 || rc_rest == 1 ? 1 : rc == 3 || rc_rest == 3 ? 3 : 0;
 }
 
 } // namespace piezoflag::sweep

@@ -85,7 +85,12 @@ bool case_is_complete(const std::filesystem::path& dir, const std::string& hash)
 /// case of `spec` once. Numbers are written in shortest round-trip form; missing values
 /// are empty cells. DMD columns for as many modes as the longest dmd list (at most
 /// kMaxDmdColumns), none when no case has one.
-std::string sweep_csv(const SweepSpec& spec, const std::vector<CaseRecord>& records);
+/// With `rest` (sweep.seed = "both": the same cases from rest), also rest_mode, rest_omega,
+/// rest_amplitude, rest_cp and `hysteresis`: for a case started from its neighbour,
+/// "same state", or "different state: ..." when its mode differs from the start from
+/// rest's or omega, amplitude or Cp by more than 1%.
+std::string sweep_csv(const SweepSpec& spec, const std::vector<CaseRecord>& records,
+                      const std::vector<CaseRecord>* rest = nullptr);
 
 /// The sweep command: load and validate the sweep file (every case, before anything runs),
 /// then run it (or the --case / --shard selection; or, with --collect, only read it).

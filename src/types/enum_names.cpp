@@ -48,6 +48,9 @@ constexpr std::array kElectrodeLoads{
     EnumName<ElectrodeLoad>{"resistor", ElectrodeLoad::Resistor},
     EnumName<ElectrodeLoad>{"rectifier", ElectrodeLoad::Rectifier}};
 
+constexpr std::array kRunUntils{EnumName<RunUntil>{"t_end", RunUntil::TEnd},
+                                EnumName<RunUntil>{"settled", RunUntil::Settled}};
+
 template <class E> const char* name_of(E value) {
   for (const EnumName<E>& entry : enum_names<E>())
     if (entry.value == value) return entry.name;
@@ -82,6 +85,8 @@ template <> std::span<const EnumName<ElectrodeLoad>> enum_names<ElectrodeLoad>()
   return kElectrodeLoads;
 }
 
+template <> std::span<const EnumName<RunUntil>> enum_names<RunUntil>() { return kRunUntils; }
+
 const char* to_string(Ends e) { return name_of(e); }
 const char* to_string(HeaveStart s) { return name_of(s); }
 const char* to_string(Orientation o) { return name_of(o); }
@@ -94,5 +99,6 @@ const char* to_string(FluidSolverKind k) { return name_of(k); }
 const char* to_string(FluidModelKind m) { return name_of(m); }
 const char* to_string(ElectrodeKind k) { return name_of(k); }
 const char* to_string(ElectrodeLoad l) { return name_of(l); }
+const char* to_string(RunUntil u) { return name_of(u); }
 
 } // namespace piezoflag

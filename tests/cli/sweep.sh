@@ -17,7 +17,10 @@ fails=0
 checks=0
 pass() { checks=$((checks + 1)); echo "ok   $1"; }
 fail() { checks=$((checks + 1)); fails=$((fails + 1)); echo "FAIL $1"; }
-strip_wall_time() { sed 's/,[^,]*$//' "$1"; }
+strip_wall_time() { # sweep.csv without its wall_time column
+  python3 -c "import csv,sys; r=list(csv.reader(open(sys.argv[1]))); k=r[0].index('wall_time')
+for row in r: print(','.join(row[:k]+row[k+1:]))" "$1"
+}
 
 cat >tiny.toml <<EOF
 [sweep]
@@ -40,7 +43,7 @@ complete=$(awk -F, 'NR > 1 && $4 == "complete"' a/sweep.csv 2>/dev/null | wc -l)
 header=$(head -1 a/sweep.csv 2>/dev/null)
 if [ $rc -eq 0 ] && [ "$rows" -eq 6 ] && [ "$complete" -eq 6 ] &&
   [[ $header == case,circuit.omega0,flag.heave.omega,status,omega,amplitude,* ]] &&
-  [[ $header == *,wall_time ]]; then
+  [[ $header == *,wall_time,settling,* ]]; then
   pass "full sweep: exit 0, 6 complete rows, header $header"
 else
   fail "full sweep: exit $rc, $rows rows, $complete complete, header '$header'"; cat a.err

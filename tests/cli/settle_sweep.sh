@@ -1,0 +1,135 @@
+#!/bin/bash
+# Runs that stop when settled, through the command line: run.until's checks, a coupled
+# case that reaches its cap unsettled (a checkpoint at the cap, "not settled" in
+# summary.json and sweep.csv), and a sweep whose cap is raised: the unsettled case
+# continues from its checkpoint, a case that stopped once settled stands (~10 s).
+#   settle_sweep.sh PIEZOFLAG EXAMPLES_DIR TINY_FLAG_TOML
+set -u
+exe=$(realpath "$1"); examples=$(realpath "$2"); tiny=$(realpath "$3")
+export OMP_NUM_THREADS=1
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+cd "$work"
+fail=0
+check() { if eval "$2"; then echo "ok: $1"; else echo "FAIL: $1 ($2)"; fail=1; fi; }
+col() { # column $2 of case $3 in sweep.csv $1
+  python3 -c "import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))); print(r[int(sys.argv[3])][sys.argv[2]])" "$@"
+}
+js() { # the JSON value at path $2 (dot separated) of file $1
+  python3 -c "import json,sys; v=json.load(open(sys.argv[1]))
+for k in sys.argv[2].split('.'): v=v[k]
+print(str(v).lower() if isinstance(v,bool) else v)" "$@"
+}
+
+# --- run.until on a case it does not apply to
+"$exe" run "$examples/heave_cantilever_rc.toml" --out s --set 'run.until="settled"' 2> bad.log; rc=$?
+check "run.until = settled without a flow is exit 2" "[ $rc = 2 ] && grep -q 'run.until' bad.log && [ ! -e s ]"
+"$exe" run "$tiny" --out s --set 'run.until="soon"' 2> bad.log; rc=$?
+check "run.until = soon is exit 2 naming the choices" "[ $rc = 2 ] && grep -q 'settled' bad.log"
+"$exe" run "$tiny" --out s --set run.settle_tolerance=0.5 2> bad.log; rc=$?
+check "run.settle_tolerance = 0.5 is exit 2 naming the range" "[ $rc = 2 ] && grep -q 'settle_tolerance' bad.log"
+
+# --- a sweep of two tiny coupled cases capped at t = 0.4, far too short to settle
+cat > sw.toml <<TOML
+[sweep]
+base = "$tiny"
+out = "m"
+jobs = 2
+[sweep.set]
+"run.until" = "settled"
+"run.t_end" = 0.4
+[sweep.vary]
+"circuit.beta" = [0.3, 1.0]
+TOML
+"$exe" sweep sw.toml 2> s1.log; rc=$?
+check "the capped sweep completes" "[ $rc = 0 ]"
+check "sweep.csv says not settled" "[ \"\$(col m/sweep.csv settling 0)\" = 'not settled' ]"
+check "sweep.csv has t_reached" "python3 -c \"import sys; t=float(sys.argv[1]); sys.exit(0 if 0.4 <= t < 0.45 else 1)\" \$(col m/sweep.csv t_reached 0)"
+check "summary.json's settle says why" "[ \"\$(js m/case_0000/summary.json settle.verdict)\" = 'not settled' ] && [ -n \"\$(js m/case_0000/summary.json settle.reason)\" ]"
+check "a checkpoint was left" "[ -f m/case_0000/checkpoint.h5 ]"
+
+# Case 1 as if it had stopped once settled (what a longer run would have written).
+python3 - <<'PY'
+import json
+p = "m/case_0001/summary.json"
+s = json.load(open(p))
+s["settle"]["verdict"] = "settled"
+s["settle"]["stopped_early"] = True
+json.dump(s, open(p, "w"))
+PY
+before=$(md5sum m/case_0001/timeseries.csv | cut -d' ' -f1)
+
+# --- the cap raised: case 0 continues from its checkpoint, case 1 stands
+sed -i 's/"run.t_end" = 0.4/"run.t_end" = 0.6/' sw.toml
+"$exe" sweep sw.toml 2> s2.log; rc=$?
+check "the raised sweep completes" "[ $rc = 0 ]"
+check "case 0 continued from its checkpoint" "grep -q 'case_0000.*continued from its checkpoint to run.t_end = 0.6' s2.log"
+# The case's own checkpoints fall every 0.1: restarting at 0.4, not 0.3, is the one at the cap.
+check "case 0 restarted at the old cap" "python3 -c \"import json,sys; s=json.load(open('m/case_0000/summary.json')); sys.exit(0 if abs(s['restarted_at']-0.4) < 0.02 and s['t_reached'] >= 0.6 else 1)\""
+check "case 0's record is one history from t = 0" "[ \"\$(sed -n 2p m/case_0000/timeseries.csv | cut -d, -f1)\" = 0 ]"
+check "case 1 stands, settled" "grep -q 'case_0001.*skipped (settled before its cap' s2.log && [ \"\$(md5sum m/case_0001/timeseries.csv | cut -d' ' -f1)\" = $before ]"
+check "sweep.csv keeps case 1 settled" "[ \"\$(col m/sweep.csv settling 1)\" = settled ]"
+"$exe" sweep sw.toml 2> s3.log; rc=$?
+check "a third pass skips both" "[ $rc = 0 ] && [ \$(grep -c 'skipped (complete)' s3.log) = 2 ]"
+
+# --- sweep.seed = "neighbour": a case starts from its neighbour's settled state
+cat > seed.toml <<TOML
+[sweep]
+base = "$tiny"
+out = "n"
+jobs = 2
+seed = "neighbour"
+[sweep.set]
+"run.until" = "settled"
+"run.t_end" = 0.4
+[sweep.vary]
+"circuit.beta" = [0.3, 1.0]
+TOML
+"$exe" sweep seed.toml 2> n1.log; rc=$?
+check "a seeded sweep whose first case does not settle completes" "[ $rc = 0 ]"
+check "...its second case waited, then started from rest" "[ -z \"\$(col n/sweep.csv seeded_from 1)\" ] && ! grep -q 'neighbour' n1.log"
+# Case 0 as if it had stopped once settled at t = 0.3: its checkpoint from a run of the same
+# case stopped there, its summary saying so. Case 1 is then run again, from that state.
+"$exe" run "$tiny" --out x -q --set 'run.until="settled"' --set run.t_end=0.4 --set circuit.beta=0.3 --stop-at 0.3 > /dev/null 2>&1
+cp x/checkpoint.h5 n/case_0000/checkpoint.h5
+python3 - <<'PY'
+import json
+p = "n/case_0000/summary.json"
+s = json.load(open(p))
+s["settle"]["verdict"] = "settled"
+s["settle"]["stopped_early"] = True
+json.dump(s, open(p, "w"))
+PY
+rm -rf n/case_0001
+"$exe" sweep seed.toml 2> n2.log; rc=$?
+check "the seeded sweep completes" "[ $rc = 0 ]"
+check "case 1 started from case 0's settled state" "grep -q \"case_0001.*from its neighbour's settled state\" n2.log && [ \"\$(col n/sweep.csv seeded_from 1)\" = case_0000 ]"
+check "...at case 0's checkpoint" "python3 -c \"import sys; sys.exit(0 if abs(float(sys.argv[1]) - 0.3) < 0.02 else 1)\" \$(col n/sweep.csv seeded_at 1)"
+check "...with circuit.beta changed" "grep -q 'beta = 1.0' n/case_0001/config.toml && python3 -c \"import json,sys; sys.exit(0 if json.load(open('n/case_0001/summary.json'))['branched_from']['changed']['circuit.beta'] == 1.0 else 1)\""
+check "...its record one history: case 0's rows up to the switch" "[ \"\$(sed -n 10p n/case_0001/timeseries.csv)\" = \"\$(sed -n 10p n/case_0000/timeseries.csv)\" ]"
+"$exe" sweep seed.toml 2> n3.log; rc=$?
+check "a seeded case is complete for the next pass" "[ $rc = 0 ] && [ \$(grep -c 'skipped (complete)' n3.log) = 2 ]"
+
+# --- sweep.seed = "both": the same cases from rest too (OUT/rest), side by side
+sed -i 's/seed = "neighbour"/seed = "both"/' seed.toml
+"$exe" sweep seed.toml 2> b1.log; rc=$?
+check "seed = both completes" "[ $rc = 0 ] && [ -f n/rest/case_0001/summary.json ] && [ -f n/rest/sweep.csv ]"
+check "...the seeded cases stand" "[ \$(grep -c 'skipped (complete)' b1.log) = 2 ]"
+check "...sweep.csv has the starts from rest beside them" "head -1 n/sweep.csv | grep -q ',rest_mode,rest_omega,rest_amplitude,rest_cp,hysteresis$'"
+check "...and compares the seeded case only" "[ -z \"\$(col n/sweep.csv hysteresis 0)\" ] && [ -n \"\$(col n/sweep.csv hysteresis 1)\" ]"
+check "...the start from rest is from rest" "[ -z \"\$(col n/rest/sweep.csv seeded_from 1)\" ]"
+"$exe" sweep seed.toml --collect 2> b2.log; rc=$?
+check "--collect of a both sweep keeps the columns" "[ $rc = 0 ] && head -1 n/sweep.csv | grep -q ',hysteresis$'"
+
+# --- the Python reader
+check "Python: Run.settle and Run.settled" "PYTHONPATH=\"${PIEZOFLAG_PYTHONPATH:-}\" python3 -c \"
+import sys
+try:
+    import piezoflag
+except ImportError:
+    sys.exit(0)
+r = piezoflag.read_run('m/case_0000')
+assert r.settle['verdict'] in ('settled', 'not settled') and r.settled == (r.settle['verdict'] == 'settled')
+s = piezoflag.read_sweep('m')
+assert list(s.table['settling']) == ['not settled', 'settled'], list(s.table['settling'])
+\""
+exit $fail
