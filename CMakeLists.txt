@@ -286,7 +286,8 @@ add_library(piezoflag_commands
   src/commands/design_command.cpp
   src/commands/sweep_command.cpp
   src/commands/keys_command.cpp
-  src/commands/converge_command.cpp)
+  src/commands/converge_command.cpp
+  src/commands/map_error_command.cpp)
 set_source_files_properties(src/commands/converge_command.cpp PROPERTIES COMPILE_DEFINITIONS
   PIEZOFLAG_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 target_link_libraries(piezoflag_commands PUBLIC piezoflag_core piezoflag_validation

@@ -16,6 +16,19 @@ double power_law(double a, double c, double p, double h) { return a + c * std::p
 } // namespace
 
 TEST_SUITE("convergence_numerics" * piezoflag::testing::unit) {
+  TEST_CASE("two levels with an assumed order: Richardson exact for f = f0 + c h^p") {
+    // f = 0.0694 - 3 h^1.69 at h = 0.02 and 0.0156 (a map's two grids): the extrapolation
+    // recovers f0 to rounding, and the band is 3 times the distance to it.
+    const double p = 1.69;
+    auto f = [&](double h) { return 0.0694 - 3 * std::pow(h, p); };
+    const ConvergenceEstimate e = two_level_estimate(0.0156, f(0.0156), 0.02, f(0.02), p);
+    CHECK(e.kind == ConvergenceKind::Monotone);
+    CHECK(*e.extrapolated == doctest::Approx(0.0694).epsilon(1e-12));
+    CHECK(*e.band == doctest::Approx(3 * (0.0694 - f(0.0156))).epsilon(1e-9));
+    CHECK_THROWS_AS(two_level_estimate(0.02, 1, 0.0156, 1, p), std::invalid_argument);
+    CHECK_THROWS_AS(two_level_estimate(0.0156, 1, 0.02, 1, 0), std::invalid_argument);
+  }
+
   TEST_CASE("a + c h^p with unequal ratios: order p, the limit a, a band of 1.25 |f1 - a|") {
     const double a = 0.748, c = -0.9, p = 1.5;
     // Ratios 1.4 and 1.5: the order needs Celik's fixed point, not the log of the ratio.

@@ -84,4 +84,17 @@ ConvergenceEstimate three_level_estimate(double h1, double f1, double h2, double
   return est;
 }
 
+ConvergenceEstimate two_level_estimate(double h1, double f1, double h2, double f2, double p) {
+  if (!(h1 > 0 && h1 < h2) || !(p > 0) || !std::isfinite(f1) || !std::isfinite(f2))
+    throw std::invalid_argument("two_level_estimate: need 0 < h1 < h2, p > 0 and finite values");
+  ConvergenceEstimate est;
+  est.kind = ConvergenceKind::Monotone;
+  est.order = p;
+  const double rp = std::pow(h2 / h1, p);
+  est.extrapolated = f1 + (f1 - f2) / (rp - 1);
+  est.band = kTwoGridSafetyFactor * std::abs(f2 - f1) / (rp - 1);
+  if (f1 != 0) est.gci_fine = *est.band / std::abs(f1);
+  return est;
+}
+
 } // namespace piezoflag::analysis

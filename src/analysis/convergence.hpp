@@ -43,6 +43,16 @@ struct ConvergenceEstimate {
   std::optional<double> gci_fine; ///< band / |f1| (monotone, f1 != 0)
 };
 
+/// Roache's safety factor for a two-grid study with an assumed order: the order is not
+/// checked against the data, so the band is wider.
+inline constexpr double kTwoGridSafetyFactor = 3.0;
+
+/// Richardson from two resolutions with an order p known from elsewhere (a refinement
+/// study of the same family): kind monotone, f_ext = f1 + (f1 - f2)/(r^p - 1), band
+/// kTwoGridSafetyFactor |f2 - f1|/(r^p - 1), r = h2/h1. h1 < h2 and p > 0 required
+/// (std::invalid_argument).
+ConvergenceEstimate two_level_estimate(double h1, double f1, double h2, double f2, double p);
+
 /// The estimate from three resolutions; h1 < h2 < h3 required (std::invalid_argument).
 ConvergenceEstimate three_level_estimate(double h1, double f1, double h2, double f2, double h3,
                                          double f3, double safety = kGciSafetyFactor);

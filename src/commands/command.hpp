@@ -30,6 +30,7 @@ std::unique_ptr<Command> make_design_command();
 std::unique_ptr<Command> make_sweep_command();
 std::unique_ptr<Command> make_keys_command();
 std::unique_ptr<Command> make_converge_command();
+std::unique_ptr<Command> make_map_error_command();
 
 /// Every subcommand, in the order of the help text.
 inline std::vector<std::unique_ptr<Command>> all_commands() {
@@ -42,6 +43,7 @@ inline std::vector<std::unique_ptr<Command>> all_commands() {
   all.push_back(make_sweep_command());
   all.push_back(make_keys_command());
   all.push_back(make_converge_command());
+  all.push_back(make_map_error_command());
   return all;
 }
 

@@ -218,7 +218,8 @@ std::string sweep_text(const fs::path& base, const fs::path& out, const std::vec
 
 std::optional<json> read_json(const fs::path& file) { return output::read_json_object(file); }
 
-/// One level's results and cost, flattened: the quantities' keys, wall_time, steps.
+} // namespace
+
 json level_results(const fs::path& dir) {
   json r = sweep::read_run_results(dir);
   if (r.contains("dmd") && r["dmd"].is_array() && !r["dmd"].empty() && r["dmd"][0].is_object() &&
@@ -244,6 +245,8 @@ json level_results(const fs::path& dir) {
   }
   return r;
 }
+
+namespace {
 
 json optional_json(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
 
@@ -391,7 +394,8 @@ std::string unfit_levels(const std::vector<Level>& levels, const std::vector<jso
 
 } // namespace
 
-json estimate_quantities(const std::vector<Level>& levels, const std::vector<json>& results) {
+json estimate_quantities(const std::vector<Level>& levels, const std::vector<json>& results,
+                         std::optional<double> assumed_order) {
   json out = json::object();
   for (const Quantity& q : kQuantities) {
     json e;
@@ -405,6 +409,29 @@ json estimate_quantities(const std::vector<Level>& levels, const std::vector<jso
       if (ok) have.emplace_back(levels[i].h, results[i][q.key].get<double>()), have_level.push_back(i);
     }
     e["values"] = values;
+    if (have.size() == 2 && assumed_order) {
+      const std::vector<std::size_t> used(have_level.begin(), have_level.end());
+      if (const std::string why = unfit_levels(levels, results, used); !why.empty()) {
+        e["finest"] = have.back().second;
+        e["note"] = why;
+        out[q.name] = e;
+        continue;
+      }
+      const auto& [h2, f2] = have[0];
+      const auto& [h1, f1] = have[1];
+      const analysis::ConvergenceEstimate est =
+          analysis::two_level_estimate(h1, f1, h2, f2, *assumed_order);
+      e["levels_used"] = {h1, h2};
+      e["finest"] = f1;
+      e["convergence"] = "assumed order";
+      e["order"] = *assumed_order;
+      e["extrapolated"] = optional_json(est.extrapolated);
+      e["band"] = optional_json(est.band);
+      e["gci_fine"] = optional_json(est.gci_fine);
+      if (const auto se = level_stderr(q, results, have_level[1])) e["sampling_error"] = *se;
+      out[q.name] = e;
+      continue;
+    }
     if (have.size() < 3) {
       e["note"] = fmt::format("{} complete level(s) with a value: no estimate", have.size());
       out[q.name] = e;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <optional>
 
 namespace piezoflag::converge {
 
@@ -43,11 +44,18 @@ struct Level {
 std::vector<Level> study_levels(const std::filesystem::path& case_file, const ConvergeOptions& opt,
                                 std::string& refined);
 
-/// converge.json's "quantities" from each level's results (sweep::read_run_results plus
-/// cost), levels coarse to fine: per quantity its values and the three-level estimate of
-/// the three finest levels that have it.
+/// converge.json's "quantities" from each level's results (level_results), levels coarse to
+/// fine: per quantity its values and the three-level estimate of the three finest levels
+/// that have it; with exactly two such levels and `assumed_order`, the two-level estimate
+/// with that order (analysis::two_level_estimate). No estimate, with the reason in "note",
+/// from a level that has not settled or from levels in different modes.
 nlohmann::json estimate_quantities(const std::vector<Level>& levels,
-                                   const std::vector<nlohmann::json>& results);
+                                   const std::vector<nlohmann::json>& results,
+                                   std::optional<double> assumed_order = std::nullopt);
+
+/// One run directory's results and cost, flattened (sweep::read_run_results, the first DMD
+/// mode's cp as dmd1_cp, omega_stderr, status, steps, the energy defect).
+nlohmann::json level_results(const std::filesystem::path& dir);
 
 /// The command; returns the exit status (0, or the sweep's when a run did not complete).
 int converge_command(const std::filesystem::path& case_file, const ConvergeOptions& opt);

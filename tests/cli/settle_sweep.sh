@@ -120,6 +120,51 @@ check "...the start from rest is from rest" "[ -z \"\$(col n/rest/sweep.csv seed
 "$exe" sweep seed.toml --collect 2> b2.log; rc=$?
 check "--collect of a both sweep keeps the columns" "[ $rc = 0 ] && head -1 n/sweep.csv | grep -q ',hysteresis$'"
 
+# --- map-error: the map on two grids, each point extrapolated, or flagged when unsettled
+for lv in 0.05:80:50 0.04:100:63; do
+  IFS=: read sp cx cy <<< "$lv"
+  cat > g_$sp.toml <<TOML
+[sweep]
+base = "$tiny"
+out = "g_$sp"
+jobs = 2
+[sweep.set]
+"run.until" = "settled"
+"run.t_end" = 0.3
+"fluid.x.spacing" = $sp
+"fluid.y.spacing" = $sp
+"fluid.x.cells" = $cx
+"fluid.y.cells" = $cy
+[sweep.vary]
+"circuit.beta" = [0.3, 1.0]
+TOML
+  "$exe" sweep g_$sp.toml 2> g_$sp.log
+done
+"$exe" map-error g_0.05 g_0.04 --out me.csv 2> me.log; rc=$?
+check "map-error on two grids without --order is exit 2" "[ $rc = 2 ] && grep -q -- '--order' me.log"
+"$exe" map-error g_0.05 n --order 2 --out me.csv 2> me.log; rc=$?
+check "map-error of different sweeps is exit 2" "[ $rc = 2 ] && grep -q 'different cases\\|same spacing' me.log"
+# Case 0 as settled on both grids: extrapolated with the given order; case 1 flagged.
+for d in g_0.05 g_0.04; do
+  python3 - "$d/case_0000/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["settle"]["verdict"] = "settled"
+json.dump(s, open(sys.argv[1], "w"))
+PY
+done
+"$exe" map-error g_0.04 g_0.05 --order 2 --out me.csv 2> me.log; rc=$?
+check "map-error with --order 2 exits 0" "[ $rc = 0 ]"
+check "...extrapolates the settled point: f1 + (f1 - f2)/(r^2 - 1)" "python3 -c \"
+import csv, sys
+r = list(csv.DictReader(open('me.csv')))
+f1, f2 = float(r[0]['Cp_finest']), float(list(csv.DictReader(open('g_0.05/sweep.csv')))[0]['cp'])
+want = f1 + (f1 - f2) / ((0.05 / 0.04) ** 2 - 1)
+band = 3 * abs(f1 - f2) / ((0.05 / 0.04) ** 2 - 1)
+ok = abs(float(r[0]['Cp_extrapolated']) - want) <= 1e-12 * abs(want) and abs(float(r[0]['Cp_band']) - band) <= 1e-12 * band
+sys.exit(0 if ok and r[0]['Cp_order'] == '2' else 1)\""
+check "...and flags the unsettled one" "[ -z \"\$(col me.csv Cp_extrapolated 1)\" ] && col me.csv Cp_note 1 | grep -q 'not settled'"
+
 # --- the Python reader
 check "Python: Run.settle and Run.settled" "PYTHONPATH=\"${PIEZOFLAG_PYTHONPATH:-}\" python3 -c \"
 import sys
