@@ -1130,6 +1130,152 @@ def _(d, ctx):
         edge retraction the fitted setting gives {pct(r['omega'])} and {pct(r['cp'])}.""")
 
 
+# ---------------------------------------------------------------------------------------
+# docs/user-guide.md: the settle test on long runs (scripts/settle_study.py)
+
+
+def settle_rows(d):
+    return d.rows("settle_test_h002.csv")
+
+
+def settle_setting(rows, n, tol):
+    return [r for r in rows if int(r["periods"]) == n and same(r["tolerance"], tol)]
+
+
+@block("settle_test")
+def _(d, ctx):
+    rows = settle_rows(d)
+    default = settle_setting(rows, 3, "0.005")
+    per_case = []
+    for r in default:
+        worst = max((abs(num(r[k])) for k in ("d_omega", "d_p2p", "d_cp", "d_mean")
+                     if num(r[k]) is not None and not math.isnan(num(r[k]))), default=None)
+        per_case.append([r["case"].replace("_", " "), r["truth_mode"], r["state"] or "-",
+                         fx(num(r["t_settled"]), 0) if r["t_settled"] else "not by 400",
+                         fx(num(r["t_true"]), 0) if r["t_true"] else "-",
+                         pct(worst, 2, False) if worst is not None else "-",
+                         "yes" if r["false_settled"] == "1" else "no"])
+    settings = []
+    seen = []
+    for r in rows:
+        key = (int(r["periods"]), r["tolerance"])
+        if key not in seen:
+            seen.append(key)
+    for n, tol in seen:
+        rs = settle_setting(rows, n, tol)
+        settled = [r for r in rs if r["t_settled"]]
+        false = sum(r["false_settled"] == "1" for r in rs)
+        after = [num(r["unsettled_after_true"]) for r in rs if r["unsettled_after_true"]]
+        t_sum = sum(num(r["t_settled"]) for r in settled)
+        settings.append([bold(f"N = {n}, tolerance {tol}", (n, tol) == (3, "0.005")),
+                         f"{len(settled)} of {len(rs)}", str(false),
+                         pct(sum(after) / len(after), 1, False) if after else "-",
+                         fx(t_sum / len(settled), 0) if settled else "-"])
+    text = para(ctx, f"""Measured on {len(default)} long runs (the fitted section 4 example at h =
+        0.02 with the edge retraction, t = 400, across K*, beta and omega0;
+        [data/settle_test_h002.csv](data/settle_test_h002.csv), `scripts/settle_study.py`), each
+        replayed with `--settle-scan` against its own last 100 time units. A stop is *false*
+        when the later window there is more than 1% from that truth in omega, p2p or Cp (a still
+        tip: its mean), or in another state; *unsettled after* is the share of checks from the
+        moment the window stays within 1% of the truth that still say "not settled".""")
+    text += "\n\n" + table(["setting", "settled by t = 400", "false stops",
+                              "unsettled after", "mean stop t"], settings)
+    text += "\n\n" + para(ctx, "The default setting, case by case (K*, beta, omega0; the"
+                                 " worst error of the stated values against the truth):")
+    text += "\n\n" + table(["case", "state at t = 400", "state at the stop", "stop t",
+                              "within 1% from t", "error at the stop", "false"], per_case)
+    return text
+
+
+# ---------------------------------------------------------------------------------------
+# docs/convergence.md: a map point's two grids (piezoflag map-error --order)
+
+
+@block("two_grid_map_point")
+def _(d, ctx):
+    lim = common_limit(d)
+    rows = {num(r["h"]): r for r in d.rows("long_windows_retracted.csv")}
+    fine3 = sorted(rows)[:3]  # 0.0055, 0.0078, 0.011
+    p = three_level([h for h in fine3], [num(rows[h]["cp"]) for h in fine3])["p"]
+    r = 0.02 / 0.0156
+    out = []
+    for q, col in (("omega", "omega"), ("tip p2p", "tip_p2p"), ("Cp", "cp")):
+        f2, f1 = num(rows[0.02][col]), num(rows[0.0156][col])
+        ext = f1 + (f1 - f2) / (r ** p - 1)
+        band = 3 * abs(f1 - f2) / (r ** p - 1)
+        ref = lim[{"omega": "omega", "tip p2p": "p2p", "Cp": "cp"}[q]]
+        out.append([q, sig(f2, 5), sig(f1, 5), sig(ext, 5), f"{pct(band / abs(ext), 1, False)}",
+                    err(ext, ref), err(f1, ref)])
+    text = para(ctx, f"""A map point on two grids of this family, h = 0.02 and 0.0156 (what
+        `piezoflag map-error --order {fx(p, 2)}` states per point; the order is Cp's of the three
+        finest levels above), at the section 4 point against the common limit:""")
+    text += "\n\n" + table(["quantity", "h = 0.02", "h = 0.0156", "extrapolated", "band (3 x)",
+                              "extrapolated: error", "h = 0.0156: error"], out)
+    return text
+
+
+# ---------------------------------------------------------------------------------------
+# docs/paper-comparison.md: figure 12 with settled points, from rest and from neighbours
+
+
+def fig12_settled(d):
+    seeded = d.rows("fig12_settled_h002.csv")
+    rest = {r["case"]: r for r in d.rows("fig12_settled_rest_h002.csv")}
+    return seeded, rest
+
+
+@block("fig12_settled")
+def _(d, ctx):
+    seeded, rest = fig12_settled(d)
+    n = len(seeded)
+    settled = [r for r in seeded if r["settling"] == "settled"]
+    rest_settled = [r for r in rest.values() if r["settling"] == "settled"]
+    unsettled = [r for r in seeded if r["settling"] != "settled"]
+    diff = [r for r in seeded if r["hysteresis"].startswith("different")]
+    n_seeded = sum(1 for r in seeded if r["seeded_from"])
+    t_rest = sum(num(r["t_reached"]) for r in rest.values())
+    t_seed = sum(num(r["t_reached"]) - (num(r["seeded_at"]) if r["seeded_from"] else 0)
+                 for r in seeded)
+
+    def point(r):
+        return f"beta = {r['circuit.beta']}, omega0 = {r['circuit.omega0']}"
+
+    text = para(ctx, f"""Of the {n} points, {len(rest_settled)} settled from rest by the cap (t = 400)
+        and {len(settled)} in the seeded sweep ({n_seeded} of its cases started from a neighbour).
+        {('Not settled: ' + '; '.join(point(r) for r in unsettled) + '.') if unsettled else 'Every point settled.'}
+        Summed over the map, the time the runs took to settle was {fx(t_rest, 0)} time units from
+        rest and {fx(t_seed, 0)} with seeding ({pct(t_seed / t_rest - 1, 0)}); on one grid the cost
+        follows the time.""")
+    if diff:
+        text += "\n\n" + para(ctx, f"""{len(diff)} point(s) landed on another state from the
+            neighbour than from rest (both kept in the tables):""")
+        text += "\n\n" + table(["beta", "omega0", "from the neighbour", "from rest"],
+                                [[r["circuit.beta"], r["circuit.omega0"],
+                                  f"{r['mode']}, Cp {sig(num(r['cp']), 3)}",
+                                  f"{r['rest_mode']}, Cp {sig(num(r['rest_cp']), 3)}"]
+                                 for r in diff])
+    else:
+        text += "\n\n" + para(ctx, "No point landed on another state from the neighbour than from rest.")
+    rows = []
+    betas = []
+    for r in seeded:
+        if r["circuit.beta"] not in betas:
+            betas.append(r["circuit.beta"])
+    for b in betas:
+        group = [r for r in seeded if r["circuit.beta"] == b and r["settling"] == "settled"
+                 and num(r["cp"]) is not None]
+        rc = [r for r in group if num(r["circuit.omega0"]) == 0]
+        if not group:
+            rows.append([b, "-", "-", "-", "-"])
+            continue
+        best = max(group, key=lambda r: num(r["cp"]))
+        rows.append([b, sig(num(rc[0]["cp"]), 3) if rc else "not settled", best["circuit.omega0"],
+                     sig(num(best["cp"]), 3),
+                     ratio(num(best["cp"]), num(rc[0]["cp"])) if rc else "-"])
+    text += "\n\n" + table(["beta", "Cp, RC", "best omega0", "Cp", "/ RC"], rows)
+    return text
+
+
 @block("sweep_grid_error")
 def _(d, ctx):
     x, _, _ = sweeps_grid(d)

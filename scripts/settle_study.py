@@ -2,8 +2,10 @@
 """The settle test (run.until = "settled") measured on long runs: docs/data/settle_test_h002.csv.
 
 Each reference case is the fitted section 4 example at h = 0.02 with the edge retraction (the
-coarse level of a map), run to t = 400. Its "truth" is `piezoflag analyze --from 300` (the
-last 100 time units: 6 to 15 periods). The test is replayed along the record with
+coarse level of a map), run to t = 400. Its "truth" is the statistics of its last 100 time
+units by the test's own definitions (the cycles' mean period, p2p and work rate: the test's
+later window at t = 400 holding as many cycles as fit in 100 time units), and for a still
+tip `piezoflag analyze --from 300`'s mean. The test is replayed along the record with
 `piezoflag analyze --settle-scan` (a check every time unit, as a run makes them), for each
 setting (periods N, tolerance), and the table says, per case and setting:
 
@@ -11,8 +13,9 @@ setting (periods N, tolerance), and the table says, per case and setting:
   d_omega, d_p2p, d_cp, d_mean
                 the later window's values there against the truth (relative; d_mean in flag
                 lengths for a still tip)
-  false_settled 1 when one of them is off by more than 1% (omega, p2p, Cp; the truth's and
-                the window's sampling errors allowed, twice each) or the state differs
+  false_settled 1 when one of them is off by more than 1%, or by more than twice the
+                window's and the truth's sampling errors where those are larger (an irregular
+                state's), or the state differs
   t_true        the first check from which the later window stays within 1% of the truth
   unsettled_after_true
                 the share of checks from t_true on that say "not settled" (false unsettled)
@@ -80,10 +83,34 @@ def run_case(exe, runs, name, sets):
         subprocess.run(args, stdout=log, stderr=subprocess.STDOUT, env=env, check=True)
 
 
+def last_window(exe, d, n):
+    """The settle test's later window at the record's end (t = 400) with n cycles."""
+    f = os.path.join(d, f"settle_truth_{n}.csv")
+    subprocess.run([exe, "analyze", d, "--settle-scan", f, "--scan-step", "400",
+                    "--scan-periods", str(n)], capture_output=True, check=True)
+    with open(f, encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    return rows[-1] if rows else None
+
+
 def truth(exe, d):
+    """The statistics of the last 100 time units, by the test's own definitions (cycle
+    means of the period, the p2p and the work rate): the later window at t = 400 with as
+    many cycles as fit in 100 time units; a still tip's by `analyze --from 300`."""
     out = subprocess.run([exe, "analyze", d, "--from", "300", "--json"], capture_output=True,
                          text=True, check=True).stdout
-    return json.loads(out)
+    a = json.loads(out)
+    t = {"mode": a["mode"], "mean_deflection": a["mean_deflection"], "amplitude": a["amplitude"],
+         "omega": a["omega"], "cp": a["cp"], "cp_stderr": a.get("cp_stderr"), "omega_stderr": None}
+    first = last_window(exe, d, 6)
+    if first and first["state"] in ("periodic", "irregular"):
+        n = max(6, int(100 * float(first["b_omega"]) / (2 * math.pi)))
+        w = last_window(exe, d, n) or first
+        if w["state"] in ("periodic", "irregular"):
+            t.update({"omega": float(w["b_omega"]), "omega_stderr": float(w["b_omega_se"]),
+                      "amplitude": float(w["b_p2p"]), "cp": float(w["b_cp"]),
+                      "cp_stderr": float(w["b_cp_se"]), "cycles": int(w["b_cycles"])})
+    return t
 
 
 def scan(exe, d, n, tol):
@@ -113,7 +140,9 @@ def errors(row, t):
 
 
 def off(row, t):
-    """True when the later window is farther than the target from the truth."""
+    """True when the later window is farther from the truth than the target or than twice
+    its own and the truth's sampling errors, whichever is larger (an irregular state's
+    windows carry a larger error, which the run states), or in another state."""
     if not row["state"]:
         return True
     truth_still = t["amplitude"] < 0.1
@@ -122,9 +151,13 @@ def off(row, t):
     d = errors(row, t)
     if still(row):
         return abs(d[3]) > TARGET
-    cp = t["cp"] or 1e-300
-    allow_cp = max(TARGET, 2 * ((t.get("cp_stderr") or 0) + float(row["b_cp_se"])) / abs(cp))
-    return abs(d[0]) > TARGET or abs(d[1]) > TARGET or abs(d[2]) > allow_cp
+
+    def allowed(window_se, value, truth_se):
+        return max(TARGET, 2 * (window_se / abs(value or 1e-300) + (truth_se or 0) / abs(value or 1e-300)))
+
+    return (abs(d[0]) > allowed(float(row["b_omega_se"]), t["omega"], t.get("omega_stderr"))
+            or abs(d[1]) > allowed(float(row["b_p2p_se"]), t["amplitude"], 0)
+            or abs(d[2]) > allowed(float(row["b_cp_se"]), t["cp"], t.get("cp_stderr")))
 
 
 def judge_case(exe, runs, name, n, tol):
@@ -165,12 +198,16 @@ def main():
     ap.add_argument("--runs", default="runs/settle_refs")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="docs/data/settle_test_h002.csv")
+    ap.add_argument("--no-run", action="store_true",
+                    help="judge the complete reference runs only (a preview)")
     a = ap.parse_args()
     os.makedirs(a.runs, exist_ok=True)
-    with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
-        for f in [pool.submit(run_case, a.exe, a.runs, n, s) for n, s in CASES]:
-            f.result()
-    rows = [judge_case(a.exe, a.runs, name, n, tol) for n, tol in SETTINGS for name, _ in CASES]
+    if not a.no_run:
+        with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
+            for f in [pool.submit(run_case, a.exe, a.runs, n, s) for n, s in CASES]:
+                f.result()
+    names = [n for n, _ in CASES if complete(os.path.join(a.runs, n))]
+    rows = [judge_case(a.exe, a.runs, name, n, tol) for n, tol in SETTINGS for name in names]
     cols = ["case", "periods", "tolerance", "truth_mode", "truth_omega", "truth_p2p", "truth_cp",
             "t_settled", "state", "d_omega", "d_p2p", "d_cp", "d_mean", "false_settled", "t_true",
             "unsettled_after_true"]

@@ -180,6 +180,35 @@ SettleVerdict judge_still(std::span<const double> t, std::span<const double> y,
 
 namespace {
 
+/// The two windows of n cycles at the end of `cyc` into v, and the quantities they compare.
+std::vector<Compared> compared_windows(std::span<const double> t, std::span<const double> y,
+                                       std::span<const double> w_r,
+                                       const std::vector<Cycle>& cyc, std::size_t n,
+                                       double rest_y, SettleVerdict& v) {
+  v.earlier = cycle_window(t, y, w_r, cyc, cyc.size() - 2 * n, n, rest_y);
+  v.later = cycle_window(t, y, w_r, cyc, cyc.size() - n, n, rest_y);
+  const WindowStats &a = v.earlier, &b = v.later;
+  const CycleValues cv = values_of(t, w_r, cyc, cyc.size() - 2 * n, 2 * n);
+  // omega's error from the periods' (relative errors are alike for small ones).
+  const double period = 2 * std::numbers::pi / b.omega;
+  std::vector<Compared> qs = {
+      {"omega", a.omega, b.omega, b.omega * drift_free_se(cv.period) / period, b.omega},
+      {"tip p2p", a.p2p, b.p2p, drift_free_se(cv.p2p), b.p2p},
+      {"tip mean", a.mean, b.mean, drift_free_se(cv.mean), b.p2p}};
+  if (a.cp != 0 || b.cp != 0)
+    qs.push_back({"Cp", a.cp, b.cp, drift_free_se(cv.cp), std::abs(b.cp)});
+  return qs;
+}
+
+/// Whether the later window's own cycles scatter more than the tolerance allows: z times
+/// the standard error of its omega, p2p or Cp above the tolerance (a transient behind the
+/// window does not count: it is the window's own cycles).
+bool too_noisy(const WindowStats& b, const SettleOptions& opt) {
+  return opt.z * b.omega_se > opt.tolerance * b.omega ||
+         opt.z * b.p2p_se > opt.tolerance * b.p2p ||
+         opt.z * b.cp_se > opt.tolerance * std::abs(b.cp);
+}
+
 /// The two-window comparison at the record's end, once.
 SettleVerdict compare_windows(std::span<const double> t, std::span<const double> y,
                               std::span<const double> w_r, double rest_y,
@@ -217,20 +246,27 @@ SettleVerdict compare_windows(std::span<const double> t, std::span<const double>
     irregular = cycle_window(t, y, w_r, cyc, cyc.size() - 2 * n_irr, 2 * n_irr, rest_y).mode ==
                 "irregular";
   if (irregular) n = n_irr;
-  v.earlier = cycle_window(t, y, w_r, cyc, cyc.size() - 2 * n, n, rest_y);
-  v.later = cycle_window(t, y, w_r, cyc, cyc.size() - n, n, rest_y);
+  std::vector<Compared> qs = compared_windows(t, y, w_r, cyc, n, rest_y, v);
+  // A state whose cycles scatter by more than the tolerance allows (a flutter modulated
+  // over more cycles than a window holds: its period spread passes for periodic) is judged
+  // on the longer windows too: N of its cycles do not pin its value to the tolerance.
+  if (!irregular && n < n_irr && too_noisy(v.later, opt)) {
+    if (cyc.size() < 2 * n_irr) {
+      v.state = "periodic";
+      v.reason = fmt::format("periodic, not settled: its cycles scatter more than the tolerance "
+                             "allows (omega {:.4g} +- {:.2g}, Cp {:.4g} +- {:.2g} over {} "
+                             "cycles), so it is judged on two windows of {}: {} cycles so far",
+                             v.later.omega, v.later.omega_se, v.later.cp, v.later.cp_se, n,
+                             n_irr, cyc.size());
+      return v;
+    }
+    n = n_irr;
+    qs = compared_windows(t, y, w_r, cyc, n, rest_y, v);
+  }
   if (irregular) v.earlier.mode = v.later.mode = "irregular";
   v.state = v.later.mode == "irregular" ? "irregular" : "periodic";
   const WindowStats &a = v.earlier, &b = v.later;
   const bool has_cp = a.cp != 0 || b.cp != 0;
-  const CycleValues cv = values_of(t, w_r, cyc, cyc.size() - 2 * n, 2 * n);
-  // omega's error from the periods' (relative errors are alike for small ones).
-  const double period = 2 * std::numbers::pi / b.omega;
-  std::vector<Compared> qs = {
-      {"omega", a.omega, b.omega, b.omega * drift_free_se(cv.period) / period, b.omega},
-      {"tip p2p", a.p2p, b.p2p, drift_free_se(cv.p2p), b.p2p},
-      {"tip mean", a.mean, b.mean, drift_free_se(cv.mean), b.p2p}};
-  if (has_cp) qs.push_back({"Cp", a.cp, b.cp, drift_free_se(cv.cp), std::abs(b.cp)});
   std::string why = first_disagreement(qs, opt);
   if (why.empty() && a.mode != b.mode)
     why = fmt::format("the mode changed ({} then {})", a.mode, b.mode);
