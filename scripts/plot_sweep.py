@@ -2,10 +2,12 @@
 """The reference paper's sweep figures from a `piezoflag sweep` directory.
 
 Usage: /usr/bin/python3 scripts/plot_sweep.py SWEEP_DIR [--figure NAME ...] [--out DIR]
+                                              [--errors MAP_ERROR_CSV]
 
 SWEEP_DIR holds sweep.csv (columns: case, one per varied key named like the key, status,
-omega, amplitude, mean_deflection, cp, cp_stderr, mode, dmdK_..., wall_time; empty cells
-are missing values) and case_NNNN/config.toml (each case as resolved: the fixed
+omega, amplitude, mean_deflection, cp, cp_stderr, mode, dmdK_..., wall_time, and where the
+sweep has them settling, hysteresis, rest_mode, rest_omega, rest_amplitude, rest_cp; empty
+cells are missing values) and case_NNNN/config.toml (each case as resolved: the fixed
 parameters are read from there).
 
 Figures (NAME: file, keys that must be varied):
@@ -20,15 +22,37 @@ Figures (NAME: file, keys that must be varied):
                                    frequency, simulation against the closed form (A4)
 Default: every figure the varied keys allow (only heave when flag.heave.omega is varied:
 a forced-heave sweep has no flow). Varied keys a figure does not use on its
-axes or as its curves (flag.stiffness first) make one panel per value. Cases whose status
-is not "complete" are drawn hollow (or left out of contours) and counted in the title.
+axes or as its curves (flag.stiffness first) make one panel per value.
+
+Marked points (counted in the panel titles, named in the legends):
+  not complete      status not "complete": hollow, edge in the point's colour (contours:
+                    left out, an orange x)
+  not settled       settling = "not settled" (a transient's value): hollow, grey edge
+                    (contours and the optima: left out, a grey circle)
+  different state   hysteresis = "different state: ...": a magenta ring; where the figure
+                    shows one value per point, the start from rest's value (rest_cp,
+                    rest_omega, rest_amplitude; the modes map: rest_mode) as a smaller
+                    marker beside it, joined by a dotted line
+Sweeps without these columns plot as before.
+
+--errors MAP_ERROR_CSV (the table of `piezoflag map-error`, matched to sweep.csv's rows by
+the varied keys' values): the figures show the extrapolated omega, amplitude (tip_p2p) and
+Cp with an error bar of the band instead of sweep.csv's values; the contours figure draws
+the extrapolated Cp, hatches where the relative band (band / |extrapolated|) exceeds 10%
+and adds a row with the relative band's contours. A point the table gives no
+extrapolated value (its note says why: not settled, different modes on the grids) is drawn
+at its finest grid's value, hollow with a grey edge, and left out of the contours and
+optima. Figure 14 (a forced-heave sweep: map-error takes flow sweeps only) ignores it.
+
 Writes PNGs (dpi 150) into SWEEP_DIR (or DIR), prints one line per figure; exit 2 with a
-message when sweep.csv, a column or a needed varied key is missing.
+message when sweep.csv, a column or a needed varied key is missing, or when the map-error
+table is missing or does not match the sweep (other varied keys, or other points).
 """
 import argparse
 import math
 import os
 import sys
+import textwrap
 import tomllib
 
 # The repository's python/ (piezoflag.read_sweep), also without the set-up's .pth file.
@@ -41,6 +65,8 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.transforms import offset_copy  # noqa: E402
 
 BETA, OMEGA0, STIFFNESS, HEAVE = ("circuit.beta", "circuit.omega0", "flag.stiffness",
                                   "flag.heave.omega")
@@ -67,6 +93,15 @@ MODE_STYLE = {
     "forced": ("*", "grey", "forced (heaving clamp)"),
 }
 UNKNOWN_MODE = ("o", "0.6", "no mode")
+
+# Marked points: not settled (or no map-error estimate) hollow with this edge; a point in a
+# different state from its start from rest ringed in RING.
+GREY = "0.55"
+RING = "magenta"
+# The contours figure with --errors hatches where band / |extrapolated Cp| exceeds this.
+REL_BAND_HATCH = 0.1
+# sweep.csv column -> the quantity of map_error.csv (piezoflag map-error)
+ERROR_QUANTITY = {"omega": "omega", "amplitude": "tip_p2p", "cp": "Cp"}
 
 # Case-file keys as symbols (all non-dimensional).
 SYMBOL = {
@@ -179,8 +214,155 @@ class Sweep:
         return ", ".join(parts)
 
 
+def key_value(v):
+    """A varied key's value as a comparable one: numbers (bools too) rounded to 12
+    significant digits, text as it is."""
+    if isinstance(v, str):
+        try:
+            v = float(v)
+        except ValueError:
+            return ("text", v)
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return ("text", str(v))
+    return ("number", "nan") if math.isnan(v) else ("number", float(f"{v:.12g}"))
+
+
+class MapErrors:
+    """map_error.csv of `piezoflag map-error` (case, the varied keys, then per quantity q of
+    omega, tip_p2p, Cp: q_finest, q_extrapolated, q_band, q_sampling_error, q_order, q_note,
+    then modes), each row matched to the sweep.csv row of the same varied keys' values.
+    Exit 2 when the file is missing or unreadable, or when its varied keys or its points
+    are not the sweep's."""
+
+    def __init__(self, path, sweep):
+        self.path = path
+        if not os.path.isfile(path):
+            fail(f"--errors {path}: not found (make it with `piezoflag map-error SWEEP_DIR "
+                 f"SWEEP_DIR ... --out {path}`)")
+        try:
+            table = piezoflag.read_table(path)
+        except (OSError, ValueError) as e:
+            fail(f"--errors: {e}")
+        cols = list(table.columns)
+        if cols[0] != "case":
+            fail(f"--errors {path}: the first column must be 'case', got '{cols[0]}': not a "
+                 "table of `piezoflag map-error`")
+        need = [f"{q}_{k}" for q in ERROR_QUANTITY.values()
+                for k in ("finest", "extrapolated", "band", "note")]
+        missing = [c for c in need if c not in cols]
+        if missing:
+            fail(f"--errors {path}: no column(s) {', '.join(missing)}: not a table of "
+                 "`piezoflag map-error`")
+        varied = cols[1:cols.index("omega_finest")]
+        sweep_csv = os.path.join(sweep.dir, "sweep.csv")
+        if sorted(varied) != sorted(sweep.varied):
+            fail(f"--errors {path} varies {', '.join(varied) or 'nothing'}, but {sweep_csv} "
+                 f"varies {', '.join(sweep.varied) or 'nothing'}: the table is not of this "
+                 "sweep")
+        keys = sweep.varied
+        by_point = {}
+        for rec in table.to_dict("records"):
+            point = tuple(key_value(rec[k]) for k in keys)
+            if point in by_point:
+                fail(f"--errors {path}: the point {self.describe(keys, rec)} is there twice")
+            by_point[point] = rec
+        self.rows = {}
+        unmatched = []
+        for row in sweep.rows:
+            rec = by_point.pop(tuple(key_value(row[k]) for k in keys), None)
+            if rec is None:
+                unmatched.append(row)
+            else:
+                self.rows[row["case"]] = rec
+        if unmatched or by_point:
+            what = []
+            if unmatched:
+                what.append(f"{len(unmatched)} point(s) of {sweep_csv} are not in it (first: "
+                            f"case {unmatched[0]['case']}, "
+                            f"{self.describe(keys, unmatched[0])})")
+            if by_point:
+                first = next(iter(by_point.values()))
+                what.append(f"{len(by_point)} of its point(s) are not in the sweep (first: "
+                            f"{self.describe(keys, first)})")
+            fail(f"--errors {path} does not match the sweep: " + "; ".join(what))
+
+    @staticmethod
+    def describe(keys, rec):
+        return " ".join(f"{k}={fmt_value(to_value(rec[k]))}" for k in keys)
+
+    def estimate(self, row, col):
+        """(extrapolated, band, finest, note) of sweep.csv column `col` (omega, amplitude,
+        cp) at the sweep row `row`; NaN where the table has no value."""
+        rec, q = self.rows[row["case"]], ERROR_QUANTITY[col]
+        note = rec[f"{q}_note"]
+        return (number(rec[f"{q}_extrapolated"]), number(rec[f"{q}_band"]),
+                number(rec[f"{q}_finest"]), note if isinstance(note, str) else "")
+
+    def flagged(self, row, cols=("cp",)):
+        """True where the table gives no extrapolated value of one of `cols` for a point
+        that has a value to draw (its note says why)."""
+        for col in cols:
+            ext, _, finest, _ = self.estimate(row, col)
+            if not np.isfinite(ext) and (np.isfinite(finest) or np.isfinite(num(row, col))):
+                return True
+        return False
+
+
+def number(v):
+    """A table cell as a float (NaN for an empty cell or text)."""
+    if isinstance(v, (str, bool, np.bool_)):
+        return math.nan
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def shown(rows, col, errs, err_col=None):
+    """What a figure draws of sweep.csv column `col` (omega, amplitude, cp) at `rows`:
+    (values, error bars, flagged). Without a map-error table: sweep.csv's values, the error
+    bars from `err_col` (NaN without one), nothing flagged. With one: the extrapolated
+    values and their bands; a point without an estimate (flagged) at its finest grid's
+    value (else sweep.csv's), without a bar."""
+    y, e, flag = [], [], []
+    for r in rows:
+        if errs is None:
+            y.append(num(r, col))
+            e.append(num(r, err_col) if err_col else math.nan)
+            flag.append(False)
+            continue
+        ext, band, finest, _ = errs.estimate(r, col)
+        if np.isfinite(ext):
+            y.append(ext)
+            e.append(band)
+            flag.append(False)
+        else:
+            y.append(finest if np.isfinite(finest) else num(r, col))
+            e.append(math.nan)
+            flag.append(errs.flagged(r, (col,)))
+    return np.array(y, dtype=float), np.array(e, dtype=float), np.array(flag, dtype=bool)
+
+
+def flagged_rows(rows, errs, cols=tuple(ERROR_QUANTITY)):
+    """Per row: no map-error estimate of one of `cols` (all False without a table)."""
+    return np.array([errs is not None and errs.flagged(r, cols) for r in rows], dtype=bool)
+
+
 def complete(row):
     return row["status"] == "complete"
+
+
+def settled(row):
+    """False only where sweep.csv says "not settled" (no settling column: settled)."""
+    return row.get("settling", "") != "not settled"
+
+
+def other_state(row):
+    """The case settled to another state than its start from rest (seed = "both")."""
+    h = row.get("hysteresis", "")
+    return isinstance(h, str) and h.startswith("different state")
 
 
 def num(row, col):
@@ -210,9 +392,32 @@ def plain_label(keys, values):
     return " ".join(f"{k}={fmt_value(v)}" for k, v in zip(keys, values)) or "all cases"
 
 
-def not_complete_note(rows, shown="hollow"):
+def not_complete_note(rows, shown="hollow", flagged=None, unsettled="hollow, grey edge",
+                      no_estimate="hollow, grey edge"):
+    """The panel title's count of marked cases: not complete, not settled, settled but
+    without a map-error estimate (`flagged`, one bool per row) and in a different state
+    from rest. Only incomplete cases: " (n of N cases not complete: hollow)" on the title's
+    line, as before; more kinds: the clauses on lines of their own."""
+    parts = []
     bad = sum(not complete(r) for r in rows)
-    return f" ({bad} of {len(rows)} cases not complete: {shown})" if bad else ""
+    if bad:
+        parts.append(f"{bad} of {len(rows)} cases not complete: {shown}")
+    n = sum(not settled(r) for r in rows)
+    if n:
+        parts.append(f"{n} not settled: {unsettled}")
+    n = 0 if flagged is None else sum(bool(f) and settled(r) for r, f in zip(rows, flagged))
+    if n:
+        parts.append(f"{n} {'more ' if len(parts) > int(bad > 0) else ''}without a "
+                     f"map-error estimate: {no_estimate}")
+    n = sum(other_state(r) for r in rows)
+    if n:
+        parts.append(f"{n} in a different state from rest: ring")
+    if not parts:
+        return ""
+    if len(parts) == 1 and bad:
+        return f" ({parts[0]})"
+    return "\n" + "\n".join(textwrap.wrap("; ".join(parts), 50,
+                                           break_on_hyphens=False))
 
 
 def sort_by(rows, key):
@@ -290,26 +495,109 @@ def mode_style(mode):
     return MODE_STYLE.get(mode, UNKNOWN_MODE)
 
 
-def mode_scatter(ax, x, y, rows, size=60, zorder=3):
-    """One marker per case in its mode's shape and colour; not complete: hollow."""
-    points = {}
-    for xi, yi, r in zip(x, y, rows):
+def point_state(row, flagged=False):
+    """filled (complete, settled), hollow (not complete) or grey (hollow, grey edge: not
+    settled, or no map-error estimate)."""
+    if flagged or not settled(row):
+        return "grey"
+    return "filled" if complete(row) else "hollow"
+
+
+def draw_points(ax, x, y, rows, style, size=36, flagged=None, zorder=3, lw=1.2):
+    """One marker per case with finite (x, y), style(row) -> (marker, colour): filled,
+    hollow with an edge in its colour (not complete), or hollow with a grey edge (not
+    settled, or `flagged`: no map-error estimate); a ring around a case in a different
+    state from rest. Returns the rows drawn."""
+    flagged = np.zeros(len(rows), dtype=bool) if flagged is None else flagged
+    groups, rings, drawn = {}, [], []
+    for xi, yi, r, f in zip(x, y, rows, flagged):
         if np.isfinite(xi) and np.isfinite(yi):
-            points.setdefault((r.get("mode") or "", complete(r)), []).append((xi, yi))
-    for (m, done), xy in points.items():
-        marker, colour, _ = mode_style(m)
-        ax.scatter(*zip(*xy), s=size, marker=marker, facecolors=colour if done else "none",
-                   edgecolors=colour, linewidths=1.2, zorder=zorder)
-    return {m for m, _ in points}
+            marker, colour = style(r)
+            groups.setdefault((marker, colour, point_state(r, f)), []).append((xi, yi))
+            drawn.append(r)
+            if other_state(r):
+                rings.append((xi, yi))
+    for (marker, colour, state), xy in groups.items():
+        ax.scatter(*zip(*xy), s=size, marker=marker,
+                   facecolors=colour if state == "filled" else "none",
+                   edgecolors=GREY if state == "grey" else colour,
+                   linewidths=1.5 if state == "grey" else lw, zorder=zorder)
+    if rings:
+        ax.scatter(*zip(*rings), s=3.5 * size, marker="o", facecolors="none",
+                   edgecolors=RING, linewidths=1.1, zorder=zorder - 0.1)
+    return drawn
 
 
-def mode_legend(ax, seen, any_failed, outside=True):
+def draw_rest(ax, x, y, x_rest, y_rest, rows, colour, marker="o", size=36):
+    """Beside each case in a different state from rest: the start from rest's value, a
+    smaller marker joined to the case's by a dotted line. Returns how many."""
+    n = 0
+    for xi, yi, xr, yr, r in zip(x, y, x_rest, y_rest, rows):
+        if other_state(r) and np.isfinite([xi, yi, xr, yr]).all():
+            ax.plot([xi, xr], [yi, yr], ":", color=RING, lw=0.9, zorder=2)
+            ax.scatter([xr], [yr], s=0.4 * size, marker=marker, facecolors=colour,
+                       edgecolors=RING, linewidths=0.8, zorder=3)
+            n += 1
+    return n
+
+
+def mode_scatter(ax, x, y, rows, size=60, zorder=3, flagged=None):
+    """One marker per case in its mode's shape and colour; not complete: hollow; not
+    settled or no map-error estimate: hollow, grey edge; different state from rest: ring."""
+    drawn = draw_points(ax, x, y, rows, lambda r: mode_style(r.get("mode") or "")[:2],
+                        size=size, flagged=flagged, zorder=zorder)
+    return {r.get("mode") or "" for r in drawn}
+
+
+def draw_rest_modes(ax, x, y, rows, size=60):
+    """The modes map's rest value: the start from rest's mode, a smaller marker up and to
+    the right of a case in a different state. Returns the modes drawn."""
+    beside = offset_copy(ax.transData, fig=ax.figure, x=8, y=8, units="points")
+    seen = set()
+    for xi, yi, r in zip(x, y, rows):
+        if other_state(r) and np.isfinite(xi) and np.isfinite(yi):
+            m = r.get("rest_mode") or ""
+            marker, colour, _ = mode_style(m)
+            ax.scatter([xi], [yi], s=0.4 * size, marker=marker, facecolors=colour,
+                       edgecolors=RING, linewidths=0.8, transform=beside, zorder=4,
+                       clip_on=False)
+            seen.add(m)
+    return seen
+
+
+def mark_handles(rows, flagged=False, rest=True, bars=False):
+    """Legend entries for the marked points among `rows` (and the map-error bars)."""
+    h = []
+    if any(not settled(r) for r in rows):
+        h.append(Line2D([], [], ls="none", marker="o", markerfacecolor="none",
+                        markeredgecolor=GREY, mew=1.5, markersize=7,
+                        label="not settled (hollow, grey edge)"))
+    if np.any(flagged):
+        h.append(Line2D([], [], ls="none", marker="o", markerfacecolor="none",
+                        markeredgecolor=GREY, mew=1.5, markersize=7,
+                        label="no map-error estimate (hollow, grey edge;\n"
+                              "at the finest grid's value)"))
+    if any(other_state(r) for r in rows):
+        h.append(Line2D([], [], ls="none", marker="o", markerfacecolor="none",
+                        markeredgecolor=RING, markersize=11,
+                        label="different state from rest (ring)"))
+        if rest:
+            h.append(Line2D([], [], ls=":", color=RING, marker="o", markersize=4,
+                            markerfacecolor="0.4", label="its start from rest (small)"))
+    if bars:
+        h.append(Line2D([], [], ls="none", marker="|", color="0.3", markersize=12,
+                        label="extrapolated, bar: band (map-error)"))
+    return h
+
+
+def mode_legend(ax, seen, any_failed, outside=True, extra=()):
     handles = [Line2D([], [], ls="none", marker=mode_style(m)[0], color=mode_style(m)[1],
                       markersize=7, label=mode_style(m)[2])
                for m in list(MODE_STYLE) + sorted(seen - set(MODE_STYLE)) if m in seen]
     if any_failed:
         handles.append(Line2D([], [], ls="none", marker="o", markerfacecolor="none",
                               color="0.3", markersize=7, label="not complete (hollow)"))
+    handles += list(extra)
     if handles and outside:
         outside_legend(ax, handles, [h.get_label() for h in handles], title="mode")
     elif handles:
@@ -338,24 +626,38 @@ FIXED_FLOW = ("flag.stiffness", "flag.mass_ratio", "circuit.alpha", "circuit.bet
               "circuit.omega0", "fluid.re")
 
 
-def cp_errorbar(ax, x, rows, colour, label, marker="o"):
-    """Cp with its standard error (where known), hollow markers for incomplete cases."""
-    y = np.array([num(r, "cp") for r in rows])
-    err = np.array([num(r, "cp_stderr") for r in rows])
-    ok = np.isfinite(x) & np.isfinite(y)
+def cp_errorbar(ax, x, rows, colour, label, marker="o", errs=None):
+    """Cp with its standard error (where known), or with a map-error table the
+    extrapolated Cp with its band; markers as draw_points (a point without an estimate at
+    its finest value, off the line). Returns (Cp as drawn, flagged)."""
+    y, err, flag = shown(rows, "cp", errs, "cp_stderr")
+    ok = np.isfinite(x) & np.isfinite(y) & ~flag
     ax.errorbar(x[ok], y[ok], yerr=np.where(np.isfinite(err), err, 0)[ok], color=colour,
                 marker="none", lw=1.3, capsize=2, label=label)
-    for xi, yi, r in zip(x[ok], y[ok], np.array(rows, dtype=object)[ok]):
-        ax.plot([xi], [yi], marker=marker, color=colour, ls="none",
-                markerfacecolor=colour if complete(r) else "none")
-    return y
+    draw_points(ax, x, y, rows, lambda r: (marker, colour), size=36, flagged=flag,
+                zorder=2, lw=1.0)
+    return y, flag
+
+
+def line_values(x, y, flag):
+    """The points a curve joins: finite, and not flagged (no map-error estimate)."""
+    ok = np.isfinite(x) & np.isfinite(y) & ~flag
+    return x[ok], y[ok]
+
+
+def value_bars(ax, x, y, err, colour):
+    """Error bars alone (the map-error band) where known."""
+    ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(err)
+    if ok.any():
+        ax.errorbar(x[ok], y[ok], yerr=err[ok], fmt="none", ecolor=colour, elinewidth=0.9,
+                    capsize=2, zorder=2)
 
 
 # ---------------------------------------------------------------------------------------
 # Figure 5: response modes in the (beta, omega0) plane
 # ---------------------------------------------------------------------------------------
 
-def fig_modes(sweep, out):
+def fig_modes(sweep, out, errs=None):
     sweep.need_columns("modes", "mode")
     pk = panel_keys(sweep, (BETA, OMEGA0))
     panels = group(sweep.rows, pk)
@@ -364,15 +666,21 @@ def fig_modes(sweep, out):
     for ax, (vals, rows) in zip(axs[0], panels):
         x = np.array([r[BETA] for r in rows])
         y = np.array([r[OMEGA0] for r in rows])
-        seen |= mode_scatter(ax, x, y, rows, size=80)
+        flag = flagged_rows(rows, errs)
+        seen |= mode_scatter(ax, x, y, rows, size=80, flagged=flag)
+        seen |= draw_rest_modes(ax, x, y, rows, size=80)
         ax.set_xscale("log")
         set_scale(ax, "y", omega0_scale(y), list(y))
         ax.set_xlabel(r"$\beta$ (-)")
         ax.set_ylabel(r"$\omega_0$ (-)")
-        ax.set_title((panel_label(pk, vals) or "all cases") + not_complete_note(rows),
-                     fontsize=9)
+        ax.set_title((panel_label(pk, vals) or "all cases") +
+                     not_complete_note(rows, flagged=flag), fontsize=9)
         ax.grid(True, which="major", alpha=0.3)
-    mode_legend(axs[0][-1], seen, any(not complete(r) for r in sweep.rows))
+    extra = mark_handles(sweep.rows, flagged_rows(sweep.rows, errs), rest=False)
+    if any(other_state(r) for r in sweep.rows):
+        extra.append(Line2D([], [], ls="none", marker="o", markersize=4, color="0.4",
+                            markeredgecolor=RING, label="small, up right: mode from rest"))
+    mode_legend(axs[0][-1], seen, any(not complete(r) for r in sweep.rows), extra=extra)
     return finish(fig, sweep, r"Response modes in the $\beta$–$\omega_0$ plane (paper fig. 5)",
                   "modes", out, FIXED_FLOW)
 
@@ -381,7 +689,7 @@ def fig_modes(sweep, out):
 # Figure 6: frequency and amplitude against omega0
 # ---------------------------------------------------------------------------------------
 
-def fig_omega0(sweep, out):
+def fig_omega0(sweep, out, errs=None):
     sweep.need_columns("omega0", "omega", "amplitude", "mode")
     lk = [BETA] if BETA in sweep.varied else []
     pk = panel_keys(sweep, [OMEGA0] + lk)
@@ -395,11 +703,13 @@ def fig_omega0(sweep, out):
             lrows = sort_by(lrows, OMEGA0)
             x = np.array([r[OMEGA0] for r in lrows])
             for ax, q in ((axs[0][col], "omega"), (axs[1][col], "amplitude")):
-                y = np.array([num(r, q) for r in lrows])
-                ok = np.isfinite(y)
-                ax.plot(x[ok], y[ok], "-", color=c, lw=1.2,
+                y, err, flag = shown(lrows, q, errs)
+                ax.plot(*line_values(x, y, flag), "-", color=c, lw=1.2,
                         label=panel_label(lk, lv) if lk else None)
-                seen |= mode_scatter(ax, x, y, lrows, size=45)
+                value_bars(ax, x, y, err, c)
+                seen |= mode_scatter(ax, x, y, lrows, size=45, flagged=flag)
+                draw_rest(ax, x, y, x, np.array([num(r, "rest_" + q) for r in lrows]),
+                          lrows, c, size=45)
         w0 = np.array([r[OMEGA0] for r in rows])
         scale = omega0_scale(w0)
         top, bottom = axs[0][col], axs[1][col]
@@ -413,10 +723,14 @@ def fig_omega0(sweep, out):
         top.set_ylabel(r"$\omega$ (-), dominant tip frequency")
         bottom.set_ylabel(r"$A$ (-), tip peak to peak")
         bottom.set_xlabel(r"$\omega_0$ (-)")
-        top.set_title((panel_label(pk, vals) or "all cases") + not_complete_note(rows),
+        top.set_title((panel_label(pk, vals) or "all cases") +
+                      not_complete_note(rows, flagged=flagged_rows(rows, errs,
+                                                                   ("omega", "amplitude"))),
                       fontsize=9)
     outside_legend(axs[0][-1])
-    mode_legend(axs[1][-1], seen, any(not complete(r) for r in sweep.rows))
+    flag = flagged_rows(sweep.rows, errs, ("omega", "amplitude"))
+    mode_legend(axs[1][-1], seen, any(not complete(r) for r in sweep.rows),
+                extra=mark_handles(sweep.rows, flag, bars=errs is not None))
     return finish(fig, sweep, r"Flapping frequency and amplitude against $\omega_0$ "
                   "(paper fig. 6)", "omega0", out, FIXED_FLOW)
 
@@ -425,7 +739,20 @@ def fig_omega0(sweep, out):
 # Figure 7: Cp and Cp_1 against beta
 # ---------------------------------------------------------------------------------------
 
-def fig_cp_beta(sweep, out):
+def dmd_curve(ax, x, y, rows, colour, ls, marker, ms, lw, hollow):
+    """A DMD curve (sweep.csv's values, no map-error estimate): its markers filled, or
+    hollow for Cp_1, and hollow with a grey edge where the case has not settled."""
+    grey = np.array([not settled(r) for r in rows], dtype=bool)
+    ok = np.isfinite(x) & np.isfinite(y)
+    ax.plot(x[ok], y[ok], ls, color=colour, lw=lw)
+    ax.plot(x[ok & ~grey], y[ok & ~grey], ls="none", marker=marker, color=colour, ms=ms,
+            markerfacecolor="none" if hollow else colour)
+    if (ok & grey).any():
+        ax.plot(x[ok & grey], y[ok & grey], ls="none", marker=marker,
+                markerfacecolor="none", markeredgecolor=GREY, mew=1.5, ms=ms)
+
+
+def fig_cp_beta(sweep, out, errs=None):
     sweep.need_columns("cp-beta", "cp", "omega")
     has_dmd = "dmd1_cp" in sweep.columns
     lk = [OMEGA0] if OMEGA0 in sweep.varied else []
@@ -439,14 +766,18 @@ def fig_cp_beta(sweep, out):
         for c, (lv, lrows) in zip(colours(len(lines)), lines):
             lrows = sort_by(lrows, BETA)
             x = np.array([r[BETA] for r in lrows])
-            y = cp_errorbar(top, x, lrows, c, panel_label(lk, lv) if lk else "$C_p$")
+            y, flag = cp_errorbar(top, x, lrows, c, panel_label(lk, lv) if lk else "$C_p$",
+                                  errs=errs)
+            draw_rest(top, x, y, x, np.array([num(r, "rest_cp") for r in lrows]), lrows, c)
             if has_dmd:
                 y1 = np.array([num(r, "dmd1_cp") for r in lrows])
-                ok = np.isfinite(y1)
-                top.plot(x[ok], y1[ok], "--s", color=c, markerfacecolor="none", ms=5, lw=1)
+                dmd_curve(top, x, y1, lrows, c, "--", "s", 5, 1.0, hollow=True)
                 b1 = np.array([num(r, "dmd1_amplitude") for r in lrows])
-                ok = np.isfinite(b1)
-                bottom.plot(x[ok], b1[ok], "-o", color=c, ms=4)
+                dmd_curve(bottom, x, b1, lrows, c, "-", "o", 4, 1.5, hollow=False)
+            # The peak among the values that stand: not of a case that has not settled
+            # or that has no map-error estimate.
+            y = np.where(flag | np.array([not settled(r) for r in lrows], dtype=bool),
+                         np.nan, y)
             if np.isfinite(y).any():
                 i = int(np.nanargmax(y))
                 if peak is None or y[i] > peak[0]:
@@ -465,12 +796,19 @@ def fig_cp_beta(sweep, out):
         if not has_dmd:
             bottom.text(0.5, 0.5, "no DMD columns in sweep.csv", ha="center",
                         transform=bottom.transAxes)
-        top.set_title((panel_label(pk, vals) or "all cases") + not_complete_note(rows),
+        top.set_title((panel_label(pk, vals) or "all cases") +
+                      not_complete_note(rows, flagged=flagged_rows(rows, errs, ("cp",))),
                       fontsize=9)
     handles, labels = axs[0][-1].get_legend_handles_labels()
     handles += [Line2D([], [], color="0.3", marker="o"),
                 Line2D([], [], color="0.3", marker="s", mfc="none", ls="--")]
-    labels += ["solid: $C_p$ (whole signal)", "dashed: $C_{p,1}$ (leading DMD mode)"]
+    labels += ["solid: $C_p$ (whole signal)" if errs is None else
+               "solid: $C_p$ extrapolated (map-error)", "dashed: $C_{p,1}$ (leading DMD mode)"]
+    if errs is not None:
+        labels[-2] += ", bar: band"
+    marks = mark_handles(sweep.rows, flagged_rows(sweep.rows, errs, ("cp",)))
+    handles += marks
+    labels += [h.get_label() for h in marks]
     outside_legend(axs[0][-1], handles if lk else handles[1:], labels if lk else labels[1:])
     return finish(fig, sweep, r"Efficiency against $\beta$ (paper fig. 7)", "cp-beta", out,
                   FIXED_FLOW)
@@ -480,13 +818,15 @@ def fig_cp_beta(sweep, out):
 # Figure 10: Cp against omega0/omega; the optimal ratio against zeta
 # ---------------------------------------------------------------------------------------
 
-def best_case(rows):
-    """The complete case with the largest Cp, or None."""
-    ok = [r for r in rows if complete(r) and np.isfinite(num(r, "cp"))]
-    return max(ok, key=lambda r: num(r, "cp")) if ok else None
+def best_case(rows, cp, flag):
+    """The index of the complete, settled case with the largest Cp (`cp`, as drawn; not
+    one `flag`ged: no map-error estimate), or None."""
+    ok = [i for i, r in enumerate(rows) if complete(r) and settled(r) and not flag[i]
+          and np.isfinite(cp[i])]
+    return max(ok, key=lambda i: cp[i]) if ok else None
 
 
-def fig_cp_ratio(sweep, out):
+def fig_cp_ratio(sweep, out, errs=None):
     sweep.need_columns("cp-ratio", "cp", "omega")
     lk = [BETA] if BETA in sweep.varied else []
     pk = panel_keys(sweep, [OMEGA0] + lk)
@@ -499,20 +839,31 @@ def fig_cp_ratio(sweep, out):
         for c, (lv, lrows) in zip(colours(len(lines)), lines):
             beta = float(sweep.param(lrows, BETA))
             lrows = sort_by(lrows, OMEGA0)
-            rlc = [r for r in lrows if r[OMEGA0] > 0]
-            x = np.array([r[OMEGA0] / num(r, "omega") if num(r, "omega") > 0 else np.nan
-                          for r in rlc])
-            cp_errorbar(ax, x, rlc, c, panel_label([BETA], [beta]), marker="o")
-            rc = [r for r in lrows if r[OMEGA0] == 0 and np.isfinite(num(r, "cp"))]
+            # omega and Cp as drawn: sweep.csv's, or the extrapolated ones with --errors.
+            omega, _, _ = shown(lrows, "omega", errs)
+            cp, _, cp_flag = shown(lrows, "cp", errs)
+            ratio_of = np.array([r[OMEGA0] / w if w > 0 else np.nan
+                                 for r, w in zip(lrows, omega)])
+            rlc = np.array([r[OMEGA0] > 0 for r in lrows], dtype=bool)
+            rlc_rows = [r for r, k in zip(lrows, rlc) if k]
+            x = ratio_of[rlc]
+            y, _ = cp_errorbar(ax, x, rlc_rows, c, panel_label([BETA], [beta]), marker="o",
+                               errs=errs)
+            x_rest = np.array([r[OMEGA0] / num(r, "rest_omega") if num(r, "rest_omega") > 0
+                               else np.nan for r in rlc_rows])
+            draw_rest(ax, x, y, x_rest, np.array([num(r, "rest_cp") for r in rlc_rows]),
+                      rlc_rows, c)
+            rc = [i for i, r in enumerate(lrows) if r[OMEGA0] == 0 and np.isfinite(cp[i])]
             if rc:
-                ax.axhline(num(rc[0], "cp"), color=c, ls=":", lw=1)
-            best = best_case(lrows)
-            if best is None:
+                ax.axhline(cp[rc[0]], color=c, ls=":", lw=1)
+            i = best_case(lrows, cp, cp_flag)
+            if i is None:
                 continue
+            best, best_w, best_cp = lrows[i], omega[i], cp[i]
             # The peak filled and large; omega0 = 0 as optimum means zeta = infinity.
-            if best[OMEGA0] > 0 and num(best, "omega") > 0:
-                ratio = best[OMEGA0] / num(best, "omega")
-                ax.plot([ratio], [num(best, "cp")], "o", color=c, ms=10, zorder=4)
+            if best[OMEGA0] > 0 and best_w > 0:
+                ratio = best[OMEGA0] / best_w
+                ax.plot([ratio], [best_cp], "o", color=c, ms=10, zorder=4)
                 optima.append((plain_label(pk + [BETA], list(vals) + [beta]),
                                1 / (2 * beta * best[OMEGA0]), ratio, panel_label(pk, vals)))
             else:
@@ -523,12 +874,17 @@ def fig_cp_ratio(sweep, out):
         ax.set_xlabel(r"$\omega_0/\omega$ (-)")
         ax.set_ylabel(r"$C_p$ (-)")
         ax.grid(True, which="major", alpha=0.3)
-        ax.set_title((panel_label(pk, vals) or "all cases") + not_complete_note(rows),
+        ax.set_title((panel_label(pk, vals) or "all cases") +
+                     not_complete_note(rows, flagged=flagged_rows(rows, errs, ("cp",))),
                      fontsize=9)
     handles, labels = axs[0][-2].get_legend_handles_labels()
     handles += [Line2D([], [], color="0.4", ls=":"),
                 Line2D([], [], color="0.4", marker="o", ms=9, ls="none")]
     labels += [r"dotted: RC ($\omega_0 = 0$)", r"peak over $\omega_0$ (filled)"]
+    marks = mark_handles(sweep.rows, flagged_rows(sweep.rows, errs, ("cp",)),
+                         bars=errs is not None)
+    handles += marks
+    labels += [h.get_label() for h in marks]
     outside_legend(axs[0][-2], handles, labels)
     draw_zeta_panel(axs[0][-1], optima)
     for lab, z, r, _ in optima:
@@ -577,59 +933,112 @@ def draw_zeta_panel(ax, optima):
 # Figure 12: Cp contours in (beta, omega0)
 # ---------------------------------------------------------------------------------------
 
-def cp_grid(rows):
-    """Unique betas, omega0s and the Cp of each complete case on that grid (NaN elsewhere;
-    a point run twice, e.g. under another varied key folded in, gets the mean)."""
+def cp_grid(rows, cp, band, use):
+    """Unique betas, omega0s, and on that grid the Cp `cp` and its band `band` (one value
+    per row, NaN for none) of the rows `use`d (NaN elsewhere; a point run twice, e.g.
+    under another varied key folded in, gets the mean Cp and the largest band)."""
     betas = np.array(sorted({r[BETA] for r in rows}))
     w0s = np.array(sorted({r[OMEGA0] for r in rows}))
     total = np.zeros((len(w0s), len(betas)))
     count = np.zeros_like(total)
-    for r in rows:
-        cp = num(r, "cp")
-        if complete(r) and np.isfinite(cp):
+    widest = np.full_like(total, np.nan)
+    for r, c, e, u in zip(rows, cp, band, use):
+        if u and np.isfinite(c):
             j, i = np.searchsorted(w0s, r[OMEGA0]), np.searchsorted(betas, r[BETA])
-            total[j, i] += cp
+            total[j, i] += c
             count[j, i] += 1
+            if np.isfinite(e):
+                widest[j, i] = e if np.isnan(widest[j, i]) else max(widest[j, i], e)
     with np.errstate(invalid="ignore"):
-        return betas, w0s, np.where(count > 0, total / count, np.nan)
+        return betas, w0s, np.where(count > 0, total / count, np.nan), widest
 
 
-def fig_contours(sweep, out):
+def can_contour(betas, w0s, z):
+    return len(betas) >= 2 and len(w0s) >= 2 and np.isfinite(z).sum() >= 3
+
+
+def mark_map_points(ax, rows, flag):
+    """The cases on a contour panel: a dot where the value is contoured; an orange x (not
+    complete), a grey circle (not settled) or a grey square (no map-error estimate) where
+    it is left out; a ring where the case is in a different state from rest."""
+    bx = np.array([r[BETA] for r in rows])
+    wy = np.array([r[OMEGA0] for r in rows])
+    done = np.array([complete(r) for r in rows], dtype=bool)
+    still = np.array([settled(r) for r in rows], dtype=bool)
+    ring = np.array([other_state(r) for r in rows], dtype=bool)
+    used = done & still & ~flag
+    ax.plot(bx[used], wy[used], "k.", ms=2, label="cases")
+    if (~done).any():
+        ax.plot(bx[~done], wy[~done], "x", color="orange", ms=6,
+                label=f"not complete ({(~done).sum()}, left out)")
+    k = done & ~still
+    if k.any():
+        ax.plot(bx[k], wy[k], "o", mfc="none", mec=GREY, mew=1.5, ms=6,
+                label=f"not settled ({k.sum()}, left out)")
+    k = done & still & flag
+    if k.any():
+        ax.plot(bx[k], wy[k], "s", mfc="none", mec=GREY, mew=1.5, ms=6,
+                label=f"no map-error estimate ({k.sum()}, left out)")
+    if ring.any():
+        ax.plot(bx[ring], wy[ring], "o", mfc="none", mec=RING, mew=1.1, ms=11,
+                label=f"different state from rest ({ring.sum()})")
+    return used
+
+
+def map_axes(ax, betas, w0s):
+    ax.set_xscale("log")
+    set_scale(ax, "y", omega0_scale(w0s.tolist()))
+    ax.set_xlim(betas.min(), betas.max())
+    ax.set_ylim(w0s.min(), w0s.max())
+    ax.set_xlabel(r"$\beta$ (-)")
+    ax.set_ylabel(r"$\omega_0$ (-)")
+
+
+def fig_contours(sweep, out, errs=None):
     sweep.need_columns("contours", "cp")
     pk = panel_keys(sweep, (BETA, OMEGA0))
     panels = group(sweep.rows, pk)
-    fig, axs = subplots(2, len(panels), h=3.8)
+    fig, axs = subplots(3 if errs is not None else 2, len(panels), h=3.8)
     for col, (vals, rows) in enumerate(panels):
-        top, bottom = axs[0][col], axs[1][col]
-        betas, w0s, cp = cp_grid(rows)
-        if len(betas) >= 2 and len(w0s) >= 2 and np.isfinite(cp).sum() >= 3:
+        top, bottom = axs[0][col], axs[-1][col]
+        hatched = False
+        cp_all, band_all, flag = shown(rows, "cp", errs)
+        use = np.array([complete(r) and settled(r) for r in rows], dtype=bool) & ~flag
+        betas, w0s, cp, band = cp_grid(rows, cp_all, band_all, use)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = np.where(np.isfinite(band) & np.isfinite(cp), band / np.abs(cp), np.nan)
+        rel[~np.isfinite(rel)] = np.nan
+        if can_contour(betas, w0s, cp):
             vmax = np.nanmax(cp)
             levels = np.linspace(min(0.0, np.nanmin(cp)), vmax if vmax > 0 else 1.0, 21)
             cs = top.contourf(betas, w0s, np.ma.masked_invalid(cp), levels=levels,
                               cmap="viridis")
-            fig.colorbar(cs, ax=top, label=r"$C_p$ (-)", format="%.3g",
-                         ticks=levels[::4])
+            fig.colorbar(cs, ax=top, label=r"$C_p$ (-)" if errs is None else
+                         r"$C_p$ extrapolated (-)", format="%.3g", ticks=levels[::4])
+            if errs is not None and np.isfinite(rel).any() and np.nanmax(rel) > REL_BAND_HATCH:
+                # Hatched where the band is wider than REL_BAND_HATCH of the value.
+                top.contourf(betas, w0s, np.ma.masked_invalid(rel),
+                             levels=[REL_BAND_HATCH, 1.01 * np.nanmax(rel)], colors="none",
+                             hatches=["////"])
+                hatched = True
         else:
             top.text(0.5, 0.5, r"need $\geq 2$ values of $\beta$ and $\omega_0$",
                      ha="center", transform=top.transAxes)
-        ok = np.array([complete(r) for r in rows])
-        bx = np.array([r[BETA] for r in rows])
-        wy = np.array([r[OMEGA0] for r in rows])
-        top.plot(bx[ok], wy[ok], "k.", ms=2, label="cases")
-        if (~ok).any():
-            top.plot(bx[~ok], wy[~ok], "x", color="orange", ms=6,
-                     label=f"not complete ({(~ok).sum()}, left out)")
+        mark_map_points(top, rows, flag)
         # The best omega0 per beta (red circles along the red trajectory).
-        opt_b, opt_w, rc_cp, rlc_cp = [], [], [], []
+        opt_b, opt_w, rc_cp, rlc_cp, rc_band, rlc_band = [], [], [], [], [], []
         for i, b in enumerate(betas):
             column = cp[:, i]
             if np.isfinite(column).any():
                 opt_b.append(b)
                 opt_w.append(w0s[int(np.nanargmax(column))])
-            rc = column[w0s == 0]
-            rc_cp.append(rc[0] if rc.size else np.nan)
-            rlc = column[w0s > 0]
-            rlc_cp.append(np.nanmax(rlc) if np.isfinite(rlc).any() else np.nan)
+            rc = np.flatnonzero(w0s == 0)
+            rc_cp.append(column[rc[0]] if rc.size else np.nan)
+            rc_band.append(band[rc[0], i] if rc.size else np.nan)
+            rlc = np.where(w0s > 0, column, np.nan)
+            best = int(np.nanargmax(rlc)) if np.isfinite(rlc).any() else None
+            rlc_cp.append(rlc[best] if best is not None else np.nan)
+            rlc_band.append(band[best, i] if best is not None else np.nan)
         top.plot(opt_b, opt_w, "-o", color="red", mfc="none", ms=9, mew=1.6, clip_on=False,
                  zorder=4, label=r"max $C_p$ for each $\beta$")
         bl = np.geomspace(betas.min(), betas.max(), 200)
@@ -637,34 +1046,71 @@ def fig_contours(sweep, out):
         keep = zeta1 <= max(w0s.max(), 1e-300)
         top.plot(bl[keep], zeta1[keep], "k--", lw=1.2,
                  label=r"$\zeta = 1$: $\omega_0 = 1/(2\beta)$")
-        top.set_xscale("log")
-        set_scale(top, "y", omega0_scale(w0s.tolist()))
-        top.set_xlim(betas.min(), betas.max())
-        top.set_ylim(w0s.min(), w0s.max())
-        top.set_xlabel(r"$\beta$ (-)")
-        top.set_ylabel(r"$\omega_0$ (-)")
+        map_axes(top, betas, w0s)
         top.set_title((panel_label(pk, vals) or "all cases") +
-                      not_complete_note(rows, "left out, x"), fontsize=9)
-        top.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
+                      not_complete_note(rows, "left out, x", flagged=flag & np.array(
+                          [complete(r) and settled(r) for r in rows], dtype=bool),
+                          unsettled="left out, grey o", no_estimate="left out, grey square"),
+                      fontsize=9)
+        handles, _ = top.get_legend_handles_labels()
+        if hatched:
+            handles.append(Patch(facecolor="none", edgecolor="k", hatch="////",
+                                 label=f"hatched: band > {100 * REL_BAND_HATCH:g}% of $C_p$"))
+        top.legend(handles=handles, fontsize=7, loc="upper center",
+                   bbox_to_anchor=(0.5, -0.16), ncol=2)
+        if errs is not None:
+            draw_band_panel(fig, axs[1][col], rows, flag, betas, w0s, rel,
+                            plain_label(pk, vals))
         bottom.plot(betas, rlc_cp, "-o", color="red", label=r"best RLC ($\omega_0 > 0$)")
         bottom.plot(betas, rc_cp, "-s", color="k", mfc="none", label=r"RC ($\omega_0 = 0$)")
+        if errs is not None:
+            value_bars(bottom, betas, np.array(rlc_cp), np.array(rlc_band), "red")
+            value_bars(bottom, betas, np.array(rc_cp), np.array(rc_band), "k")
         bottom.set_xscale("log")
         bottom.set_xlabel(r"$\beta$ (-)")
         bottom.set_ylabel(r"$C_p$ (-)")
-        bottom.set_title(r"largest $C_p$ per $\beta$: RLC against RC", fontsize=9)
+        bottom.set_title(r"largest $C_p$ per $\beta$: RLC against RC" +
+                         ("" if errs is None else "\n(extrapolated, bar: band)"), fontsize=9)
         bottom.grid(True, which="major", alpha=0.3)
         bottom.legend(fontsize=7, loc="best")
-        print(f"  {plain_label(pk, vals)}: optimum omega0 per beta: " +
+        print(f"  {plain_label(pk, vals)}: optimum omega0 per beta" +
+              ("" if errs is None else " (extrapolated Cp)") + ": " +
               ", ".join(f"{b:g}->{w:g}" for b, w in zip(opt_b, opt_w)))
-    return finish(fig, sweep, r"$C_p$ in the $\beta$–$\omega_0$ plane (paper fig. 12)",
-                  "contours", out, FIXED_FLOW)
+    return finish(fig, sweep, r"$C_p$ in the $\beta$–$\omega_0$ plane (paper fig. 12)" +
+                  ("" if errs is None else ", extrapolated (map-error)"), "contours", out,
+                  FIXED_FLOW)
+
+
+def draw_band_panel(fig, ax, rows, flag, betas, w0s, rel, label):
+    """The relative band band / |extrapolated Cp| over (beta, omega0): where the map is
+    uncertain, the line REL_BAND_HATCH dashed (the top panel's hatching)."""
+    if can_contour(betas, w0s, rel):
+        hi = max(np.nanmax(rel), 2 * REL_BAND_HATCH)
+        levels = np.linspace(0.0, hi, 11)
+        cs = ax.contourf(betas, w0s, np.ma.masked_invalid(rel), levels=levels, cmap="Reds")
+        fig.colorbar(cs, ax=ax, label=r"band / $|C_p|$ (-)", format="%.2g",
+                     ticks=levels[::2])
+        if np.nanmin(rel) < REL_BAND_HATCH < np.nanmax(rel):
+            ax.contour(betas, w0s, np.ma.masked_invalid(rel), levels=[REL_BAND_HATCH],
+                       colors="k", linestyles="--", linewidths=1.0)
+        i = np.unravel_index(np.nanargmax(rel), rel.shape)
+        print(f"  {label}: relative band of Cp: median {np.nanmedian(rel):.3g}, max "
+              f"{rel[i]:.3g} at beta = {betas[i[1]]:g}, omega0 = {w0s[i[0]]:g}")
+    else:
+        ax.text(0.5, 0.5, "need a band at $\\geq 3$ points\n(2 values of $\\beta$ and "
+                "$\\omega_0$)", ha="center", va="center", transform=ax.transAxes)
+    mark_map_points(ax, rows, flag)
+    map_axes(ax, betas, w0s)
+    ax.set_title(r"relative band of $C_p$: band / |extrapolated| (map-error)" + "\n" +
+                 f"dashed: {100 * REL_BAND_HATCH:g}% (hatched above)", fontsize=9)
 
 
 # ---------------------------------------------------------------------------------------
 # Figure 14: tip amplification of the heaved cantilever
 # ---------------------------------------------------------------------------------------
 
-def fig_heave(sweep, out):
+def fig_heave(sweep, out, errs=None):
+    """errs is not used: map-error takes flow sweeps only."""
     sweep.need_columns("heave", "amplitude")
     lk = [k for k in (OMEGA0, BETA, "circuit.alpha") if k in sweep.varied]
     pk = panel_keys(sweep, [HEAVE] + lk)
@@ -692,14 +1138,25 @@ def fig_heave(sweep, out):
             ax.plot(fine, closed, "-", color=c, lw=1.2, label=f"{tag}: closed form (A4)")
             ok = np.isfinite(measured)
             done = np.array([complete(r) for r in lrows])
-            ax.plot(w[ok & done], measured[ok & done], "o", color=c, ms=6,
+            still = np.array([settled(r) for r in lrows], dtype=bool)
+            ax.plot(w[ok & done & still], measured[ok & done & still], "o", color=c, ms=6,
                     label=f"{tag}: simulation")
-            if (ok & ~done).any():
-                ax.plot(w[ok & ~done], measured[ok & ~done], "o", color=c, mfc="none", ms=6,
-                        label=f"{tag}: not complete")
+            if (ok & ~done & still).any():
+                ax.plot(w[ok & ~done & still], measured[ok & ~done & still], "o", color=c,
+                        mfc="none", ms=6, label=f"{tag}: not complete")
+            if (ok & ~still).any():
+                ax.plot(w[ok & ~still], measured[ok & ~still], "o", mfc="none", mec=GREY,
+                        mew=1.5, ms=6, label=f"{tag}: not settled (left out of the deviation)")
+            ring = ok & np.array([other_state(r) for r in lrows], dtype=bool)
+            if ring.any():
+                ax.plot(w[ring], measured[ring], "o", mfc="none", mec=RING, ms=11,
+                        label=f"{tag}: different state from rest (ring)")
+                draw_rest(ax, w, measured, w, np.array([num(r, "rest_amplitude")
+                                                        for r in lrows]) / (2 * abs(A)),
+                          lrows, c)
             exact = np.abs(heave_tip_transfer(w, **p))
             dev = np.abs(measured / exact - 1)
-            good = ok & done
+            good = ok & done & still
             if good.any():
                 i = int(np.nanargmax(np.where(good, dev, np.nan)))
                 print(f"  {plain_label(pk + lk, list(vals) + list(lv))}: {good.sum()} cases, "
@@ -732,6 +1189,9 @@ def main(argv=None):
     ap.add_argument("--figure", action="extend", nargs="+", choices=list(FIGURES),
                     metavar="NAME", help="one or more of: " + ", ".join(FIGURES))
     ap.add_argument("--out", help="directory for the PNGs (default: SWEEP_DIR)")
+    ap.add_argument("--errors", metavar="MAP_ERROR_CSV",
+                    help="the table of `piezoflag map-error` for this sweep: draw the "
+                         "extrapolated values with their bands")
     args = ap.parse_args(argv)
 
     sweep = Sweep(args.sweep_dir)
@@ -751,12 +1211,30 @@ def main(argv=None):
             fail(f"no figure fits this sweep: it varies {', '.join(sweep.varied) or 'nothing'}; "
                  "the figures need " + "; ".join(f"{n}: {', '.join(k)}"
                                                  for n, (_, k) in FIGURES.items()))
+    errs = MapErrors(args.errors, sweep) if args.errors else None
+    print_marks(sweep, errs)
     out = args.out or args.sweep_dir
     os.makedirs(out, exist_ok=True)
     for n in names:
         print(f"{n}:")
-        print(DRAW[n](sweep, out))
+        print(DRAW[n](sweep, out, errs))
     return 0
+
+
+def print_marks(sweep, errs):
+    """One line on the marked cases (none: nothing), one on the map-error table."""
+    rows = sweep.rows
+    parts = [f"{n} {what}" for n, what in (
+        (sum(not complete(r) for r in rows), "not complete"),
+        (sum(not settled(r) for r in rows), "not settled"),
+        (sum(other_state(r) for r in rows), "in a different state from rest")) if n]
+    if any(not settled(r) or other_state(r) for r in rows):
+        print(f"marked: {', '.join(parts)} (of {len(rows)} cases)")
+    if errs is not None:
+        flags = ", ".join(f"{q} {sum(errs.flagged(r, (col,)) for r in rows)}"
+                          for col, q in ERROR_QUANTITY.items())
+        print(f"map-error: {errs.path}: {len(errs.rows)} points matched; without an "
+              f"extrapolated value: {flags}")
 
 
 if __name__ == "__main__":

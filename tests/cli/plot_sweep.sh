@@ -6,7 +6,10 @@
 # limits and the C++ closed form (the "reference" column of `piezoflag validate
 # forced-heave-rc` and `-rlc`); (c) a real `piezoflag sweep` of the heaved cantilever
 # (RC and RLC): figure 14, the simulations on the closed form; (d) bad input: exit 2 and a
-# message naming what is missing. About 35 s on 2 cores.
+# message naming what is missing; (e) a hand-made sweep.csv with `settling` and
+# `hysteresis` (seed = "both") and its map_error.csv: the not settled and the other-state
+# cases marked (read off the drawn artists), --errors drawing the extrapolated values with
+# their bands, and exit 2 for a missing or mismatched table. About 45 s on 2 cores.
 # Usage: plot_sweep.sh PIEZOFLAG EXAMPLES_DIR SCRIPT (exit 77 = skipped: no matplotlib).
 set -u
 exe=$1
@@ -269,6 +272,281 @@ printf 'case,flag.mass_ratio,status,omega,cp\n0,1.0,complete,1.0,0.1\n' >mass/sw
 expect_exit2 "nothing to draw" "no figure fits this sweep: it varies flag.mass_ratio" \
   $py "$script" mass
 expect_exit2 "unknown figure name" "invalid choice: 'fig5'" $py "$script" syn --figure fig5
+
+# --- (e) settling, hysteresis and a map-error table (sweep.csv, cases.csv and
+# map_error.csv written by hand, as `piezoflag sweep` with seed = "both" and
+# `piezoflag map-error` write them)
+cat >synth_marked.py <<'EOF'
+# A flow sweep (beta x omega0) as `piezoflag sweep` with seed = "both" and
+# run.until = "settled" writes it, and its table of `piezoflag map-error`.
+import csv, math, os, random, sys
+out = sys.argv[1]
+os.makedirs(os.path.join(out, "case_0000"), exist_ok=True)
+alpha, K = 0.9, 0.25
+betas = [0.01, 0.1, 1.0, 10.0, 100.0]
+w0s = [0.0, 0.5, 1.0, 2.0, 5.0]
+def omega(b, w0):
+    return 0.8 * (1 - 0.25 * b / (1 + b) * math.exp(-((w0 - 0.8) / 0.5) ** 2))
+def cp(b, w0):  # the paper's eq. 4.2, as the first synthetic sweep
+    w, b1 = omega(b, w0), 12 / (1 + 0.1 * b)
+    return 1e-3 * alpha**2 * K * b1**2 / (b * (w0**2 / w**2 - 1) ** 2 + 1 / (b * w**2))
+def mode(b, w0):
+    return "small-deflection" if b >= 10 and w0 == 0 else \
+        "symmetric-flutter" if b < 1 else "asymmetric-flutter"
+unsettled = {(1.0, 1.0), (10.0, 0.5)}     # not settled: flagged in the table too
+hysteresis = {(0.1, 1.0), (100.0, 2.0)}   # another state than the start from rest
+other_modes = {(0.01, 2.0)}               # settled, but modes differ between the grids
+failed = {(100.0, 5.0)}
+def rel_band(b, w0):                      # wide near lock-in at large beta
+    return 0.01 + 0.4 * b / (1 + b) * math.exp(-((w0 - 0.8) / 0.6) ** 2)
+def extrapolated(name, b, w0, f):         # at beta = 0.1 it moves the optimum to 0.5
+    lift = 0.06 if (name, b, w0) == ("Cp", 0.1, 0.5) else 0.5 * rel_band(b, w0)
+    return f * (1 + lift)
+cols = ["case", "circuit.beta", "circuit.omega0", "status", "omega", "amplitude",
+        "mean_deflection", "cp", "cp_stderr", "mode", "dmd1_frequency", "dmd1_growth_rate",
+        "dmd1_amplitude", "dmd1_cp", "wall_time", "settling", "settle_state",
+        "settle_window_begin", "settle_window_end", "t_reached", "seeded_from", "seeded_at",
+        "rest_mode", "rest_omega", "rest_amplitude", "rest_cp", "hysteresis"]
+q_cols = [f"{q}_{k}" for q in ("omega", "tip_p2p", "Cp")
+          for k in ("finest", "extrapolated", "band", "sampling_error", "order", "note")]
+sweep_rows, cases_rows, table_rows = [], [], []
+i = 0
+for b in betas:
+    for w0 in w0s:
+        key = (b, w0)
+        amp = 1.2 / (1 + 0.05 * b) * (1 + 0.1 * w0 / (1 + w0))
+        c, w = cp(b, w0), omega(b, w0)
+        st = "failed" if key in failed else "complete"
+        settling = "not settled" if key in unsettled else "settled"
+        rest = ["", "", "", "", ""]
+        if key in hysteresis:
+            rest = ["large-deflection", 0.9 * w, 0.5 * amp, 0.6 * c,
+                    "different state: mode symmetric-flutter vs large-deflection, Cp 40% lower"]
+        elif st == "complete":
+            rest = [mode(b, w0), w, amp, c, "same state"]
+        if st == "failed":
+            sweep_rows.append([i, b, w0, st] + [""] * 10 + [0.5] + [""] * 7 + [""] * 5)
+        else:
+            sweep_rows.append([i, b, w0, st, w, amp, 0.01, c, 0.02 * c, mode(b, w0), w,
+                               -0.001, 12 / (1 + 0.1 * b), 0.9 * c, 12.5, settling,
+                               "periodic", 40.0, 60.0, 60.0, "", ""] + rest)
+        cases_rows.append([i, b, w0])
+        cells = []
+        for name, f in (("omega", w), ("tip_p2p", amp), ("Cp", c)):
+            if st == "failed":
+                cells += ["", "", "", "", "", "0 complete level(s) with a value: no estimate"]
+            elif key in unsettled:
+                cells += [f, "", "", "", "", "h = 0.04 not settled by run.t_end (its "
+                          "summary.json's settle says why): no estimate from transients"]
+            elif key in other_modes:
+                cells += [f, "", "", "", "", "the levels settled to different states "
+                          "(large-deflection, symmetric-flutter, finest last): no estimate"]
+            else:
+                ext = extrapolated(name, b, w0, f)
+                cells += [f, ext, rel_band(b, w0) * abs(ext), 0.01 * f, 2, ""]
+        # The table writes the keys as cases.csv does (another spelling than sweep.csv's).
+        table_rows.append([i, f"{b:.6e}", f"{w0:.3e}"] + cells + ["m / m"])
+        i += 1
+def write(path, header, rows):
+    with open(path, "w", newline="") as fh:
+        wr = csv.writer(fh, lineterminator="\n")
+        wr.writerow(header)
+        wr.writerows(rows)
+write(os.path.join(out, "sweep.csv"), cols, sweep_rows)
+write(os.path.join(out, "cases.csv"), cols[:3], cases_rows)
+random.seed(1)
+random.shuffle(table_rows)  # matched by the keys' values, not by the row order
+write(os.path.join(out, "map_error.csv"), cols[:3] + q_cols + ["modes"], table_rows)
+# Two tables that do not fit: a third varied key, and one point moved.
+write(os.path.join(out, "map_error_keys.csv"), cols[:3] + ["flag.stiffness"] + q_cols +
+      ["modes"], [r[:3] + [K] + r[3:] for r in table_rows])
+moved = [list(r) for r in table_rows]
+moved[0][2] = "7.5"
+write(os.path.join(out, "map_error_moved.csv"), cols[:3] + q_cols + ["modes"], moved)
+with open(os.path.join(out, "case_0000", "config.toml"), "w") as fh:
+    fh.write('[flag]\nn_segments = 150\nmass_ratio = 1.0\nstiffness = 0.25\n'
+             '[circuit]\nalpha = 0.9\nbeta = 0.01\nomega0 = 0.0\n'
+             '[fluid]\nmodel = "navier_stokes"\nre = 200.0\n')
+# The optimum omega0 per beta as plot_sweep.py should print it: of sweep.csv's Cp without
+# the cases not settled (at beta = 10 one of them would be the optimum), and with the
+# table of the extrapolated Cp without the points it gives no estimate.
+for label, left_out, value in (
+        ("", unsettled | failed, cp),
+        (" (extrapolated Cp)", unsettled | other_modes | failed,
+         lambda b, w0: extrapolated("Cp", b, w0, cp(b, w0)))):
+    best = [max((value(b, w0), w0) for w0 in w0s if (b, w0) not in left_out)[1]
+            for b in betas]
+    print(f"all cases: optimum omega0 per beta{label}: " +
+          ", ".join(f"{b:g}->{w:g}" for b, w in zip(betas, best)))
+EOF
+$py synth_marked.py mk >expected_marked.txt
+$py "$script" mk --out mk_plain >mk_plain.out 2>mk_plain.err
+rc=$?
+want="fig10_cp_ratio.png fig12_cp_contours.png fig5_modes.png fig6_omega0.png fig7_cp_beta.png "
+if [ $rc -eq 0 ] && [ "$(cd mk_plain && ls *.png | tr '\n' ' ')" = "$want" ] &&
+  $py check_png.py mk_plain/*.png &&
+  grep -qx 'marked: 1 not complete, 2 not settled, 2 in a different state from rest (of 25 cases)' \
+    mk_plain.out; then
+  pass "settling and hysteresis columns: exit 0, five figures with content, the marks counted"
+else
+  fail "settling and hysteresis columns: exit $rc"; cat mk_plain.out mk_plain.err
+fi
+if diff <(head -1 expected_marked.txt) <(grep 'optimum omega0 per beta' mk_plain.out | sed 's/^ *//'); then
+  pass "figure 12: the optimum omega0 per beta leaves the not settled cases out"
+else
+  fail "figure 12: the optimum omega0 per beta with not settled cases"
+fi
+$py "$script" mk --errors mk/map_error.csv --out mk_err >mk_err.out 2>mk_err.err
+rc=$?
+if [ $rc -eq 0 ] && [ "$(cd mk_err && ls *.png | tr '\n' ' ')" = "$want" ] &&
+  $py check_png.py mk_err/*.png &&
+  grep -q 'map-error: mk/map_error.csv: 25 points matched; without an extrapolated value: omega 3, tip_p2p 3, Cp 3' \
+    mk_err.out; then
+  pass "--errors: exit 0, five figures with content, 25 points matched (rows in another order)"
+else
+  fail "--errors: exit $rc"; cat mk_err.out mk_err.err
+fi
+if diff <(tail -1 expected_marked.txt) <(grep 'optimum omega0 per beta' mk_err.out | sed 's/^ *//') &&
+  grep -q 'relative band of Cp: median' mk_err.out; then
+  pass "--errors figure 12: the optimum from the extrapolated Cp, the relative band stated"
+else
+  fail "--errors figure 12: optimum or relative band"; grep 'optimum\|band' mk_err.out
+fi
+cat >check_marks.py <<'EOF'
+# The marked points of plot_sweep.py's figures, read off the drawn artists: sweep.csv's
+# `settling` and `hysteresis` and map_error.csv's estimates, each where it should be.
+# Usage: check_marks.py SCRIPT SWEEP_DIR MAP_ERROR_CSV OLD_SWEEP_DIR
+import csv, importlib.util, sys
+import numpy as np
+from matplotlib.collections import LineCollection, PathCollection
+from matplotlib.colors import to_rgba
+spec = importlib.util.spec_from_file_location("plot_sweep", sys.argv[1])
+ps = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(ps)
+sweep_dir, table_path, old_dir = sys.argv[2:5]
+figs = {}
+ps.finish = lambda fig, sweep, title, name, out, fixed: figs.setdefault(name, fig) and name
+bad = 0
+def check(name, ok, detail=""):
+    global bad
+    bad += not ok
+    print(f"  {'ok' if ok else 'FAIL'} {name}" + (f": {detail}" if detail and not ok else ""))
+
+def points(ax, edge, hollow=True, small=None):
+    """The (x, y) of the scatter markers of edge colour `edge` (hollow or filled)."""
+    out = []
+    for c in ax.collections:
+        if not isinstance(c, PathCollection) or len(c.get_offsets()) == 0:
+            continue
+        ec, fc = c.get_edgecolor(), c.get_facecolor()
+        if len(ec) == 0 or not np.allclose(ec[0], to_rgba(edge)):
+            continue
+        if hollow != (len(fc) == 0 or fc[0][3] == 0):
+            continue
+        if small is not None and (c.get_sizes()[0] < 30) != small:
+            continue
+        out += [tuple(p) for p in np.asarray(c.get_offsets())]
+    return sorted(out)
+
+def near(a, b):
+    return len(a) == len(b) and all(np.allclose(p, q, rtol=1e-9, atol=0) for p, q in
+                                    zip(sorted(a), sorted(b)))
+
+rows = list(csv.DictReader(open(f"{sweep_dir}/sweep.csv")))
+table = {(float(r["circuit.beta"]), float(r["circuit.omega0"])): r
+         for r in csv.DictReader(open(table_path))}
+f = lambda v: float(v) if v not in ("", None) else np.nan
+key = lambda r: (float(r["circuit.beta"]), float(r["circuit.omega0"]))
+unsettled = [r for r in rows if r["settling"] == "not settled"]
+other = [r for r in rows if r["hysteresis"].startswith("different state")]
+no_est = [r for r in rows if table[key(r)]["Cp_extrapolated"] == "" and
+          f(table[key(r)]["Cp_finest"]) == f(table[key(r)]["Cp_finest"])]
+sweep = ps.Sweep(sweep_dir)
+errs = ps.MapErrors(table_path, sweep)
+
+# Cp against beta, from sweep.csv: the not settled hollow with a grey edge at their Cp,
+# a ring and the start from rest's Cp beside each case in another state.
+ps.fig_cp_beta(sweep, ".", None)
+ax = figs.pop("cp-beta").axes[0]
+got = points(ax, ps.GREY)
+want = [(f(r["circuit.beta"]), f(r["cp"])) for r in unsettled]
+check(f"cp-beta: {len(want)} not settled cases hollow, grey edge, at their Cp", near(got, want),
+      f"{got} != {want}")
+got = points(ax, ps.RING)
+want = [(f(r["circuit.beta"]), f(r["cp"])) for r in other]
+check(f"cp-beta: {len(want)} cases in a different state from rest ringed", near(got, want),
+      f"{got} != {want}")
+got = points(ax, ps.RING, hollow=False, small=True)
+want = [(f(r["circuit.beta"]), f(r["rest_cp"])) for r in other]
+check("cp-beta: their rest_cp beside them, a smaller marker", near(got, want),
+      f"{got} != {want}")
+
+# With --errors: the extrapolated Cp with its band as the bar; the points without an
+# estimate (not settled, or other modes on the grids) at the finest value, grey.
+ps.fig_cp_beta(sweep, ".", errs)
+ax = figs.pop("cp-beta").axes[0]
+bars = sorted((round(s[0][0], 12), round(0.5 * (s[0][1] + s[1][1]), 15),
+               round(0.5 * abs(s[1][1] - s[0][1]), 15))
+              for c in ax.collections if isinstance(c, LineCollection)
+              for s in c.get_segments() if len(s) == 2 and s[0][0] == s[1][0])
+want = sorted((round(f(r["circuit.beta"]), 12), round(f(t["Cp_extrapolated"]), 15),
+               round(f(t["Cp_band"]), 15))
+              for r in rows for t in [table[key(r)]] if t["Cp_band"] != "")
+check(f"--errors cp-beta: {len(want)} bars, each the extrapolated Cp +- its band",
+      len(bars) == len(want) and np.allclose(np.array(bars), np.array(want), rtol=1e-9),
+      f"{len(bars)} bars, {len(want)} wanted")
+got = points(ax, ps.GREY)
+want = [(f(r["circuit.beta"]), f(table[key(r)]["Cp_finest"]))
+        for r in {r["case"]: r for r in unsettled + no_est}.values()]
+check(f"--errors cp-beta: {len(want)} points without an estimate grey, at the finest Cp",
+      near(got, want), f"{got} != {want}")
+
+# The modes map: the rest mode beside each ringed case, in its marker and colour.
+ps.fig_modes(sweep, ".", errs)
+ax = figs.pop("modes").axes[0]
+check("modes: the cases in another state ringed",
+      near(points(ax, ps.RING), [(f(r["circuit.beta"]), f(r["circuit.omega0"])) for r in other]))
+rest_colours = {tuple(c.get_facecolor()[0]) for c in ax.collections
+                if isinstance(c, PathCollection) and len(c.get_offsets()) and
+                np.allclose(c.get_edgecolor()[0], to_rgba(ps.RING)) and len(c.get_facecolor())}
+want = {to_rgba(ps.mode_style(r["rest_mode"])[1]) for r in other}
+check("modes: ... with the rest mode's colour beside them", rest_colours == want,
+      f"{rest_colours} != {want}")
+
+# The contours: the extrapolated Cp hatched where the band is wide, and a row more.
+ps.fig_contours(sweep, ".", errs)
+fig = figs.pop("contours")
+maps = [a for a in fig.axes if a.get_xlabel().startswith(r"$\beta$")]
+hatched = [c for c in maps[0].collections if c.get_hatch()]
+check("--errors contours: three panels, the top one hatched", len(maps) == 3 and hatched,
+      f"{len(maps)} panels, {len(hatched)} hatched collections")
+check("--errors contours: the middle one the relative band",
+      "relative band" in maps[1].get_title())
+
+# An older sweep (no settling, no hysteresis columns): nothing marked grey or ringed.
+old = ps.Sweep(old_dir)
+for name in ("modes", "cp-beta"):
+    {"modes": ps.fig_modes, "cp-beta": ps.fig_cp_beta}[name](old, ".", None)
+    ax = figs.pop(name).axes[0]
+    check(f"older sweep, {name}: no grey edges, no rings",
+          not points(ax, ps.GREY) and not points(ax, ps.RING))
+sys.exit(1 if bad else 0)
+EOF
+if $py check_marks.py "$script" mk mk/map_error.csv syn; then
+  pass "marks and bars where they belong (not settled, other state, rest values, bands)"
+else
+  fail "marks and bars"
+fi
+expect_exit2 "--errors: no such file" "--errors mk/nothing.csv: not found" \
+  $py "$script" mk --errors mk/nothing.csv
+expect_exit2 "--errors: other varied keys" \
+  "varies circuit.beta, circuit.omega0, flag.stiffness, but mk/sweep.csv varies circuit.beta, circuit.omega0" \
+  $py "$script" mk --errors mk/map_error_keys.csv
+expect_exit2 "--errors: a point that is not the sweep's" \
+  "does not match the sweep: 1 point(s) of mk/sweep.csv are not in it" \
+  $py "$script" mk --errors mk/map_error_moved.csv
+expect_exit2 "--errors: a table of another sweep" "does not match the sweep" \
+  $py "$script" syn --figure cp-beta --errors mk/map_error_keys.csv
 
 echo "$((checks - fails)) of $checks checks passed"
 [ $fails -eq 0 ]
