@@ -1218,34 +1218,58 @@ def _(d, ctx):
 # docs/paper-comparison.md: figure 12 with settled points, from rest and from neighbours
 
 
-def fig12_settled(d):
+def fig12_optima_rows(rows):
+    """Per beta: the settled RC Cp, the settled best omega0, its Cp and the ratio."""
+    out, betas = [], []
+    for r in rows:
+        if r["circuit.beta"] not in betas:
+            betas.append(r["circuit.beta"])
+    for b in betas:
+        group = [r for r in rows if r["circuit.beta"] == b and r["settling"] == "settled"
+                 and num(r["cp"]) is not None]
+        rc = [r for r in group if num(r["circuit.omega0"]) == 0]
+        if not group:
+            out.append([b, "-", "-", "-", "-"])
+            continue
+        best = max(group, key=lambda r: num(r["cp"]))
+        out.append([b, sig(num(rc[0]["cp"]), 3) if rc else "not settled", best["circuit.omega0"],
+                    sig(num(best["cp"]), 3), ratio(num(best["cp"]), num(rc[0]["cp"])) if rc else "-"])
+    return out
+
+
+def map_point(r):
+    return f"beta = {r['circuit.beta']}, omega0 = {r['circuit.omega0']}"
+
+
+@block("fig12_settled_rest")
+def _(d, ctx):
+    rows = d.rows("fig12_settled_rest_h002.csv")
+    settled = [r for r in rows if r["settling"] == "settled"]
+    unsettled = [r for r in rows if r["settling"] != "settled"]
+    stops = sorted(num(r["t_reached"]) for r in settled)
+    text = para(ctx, f"""From rest, {len(settled)} of the {len(rows)} points settled by the cap
+        (t = 400), at t = {fx(stops[0], 0)} to {fx(stops[-1], 0)} (median
+        {fx(stops[len(stops) // 2], 0)}).
+        {('Not settled by t = 400: ' + '; '.join(map_point(r) for r in unsettled) + '.') if unsettled else ''}
+        The best settled point per load:""")
+    text += "\n\n" + table(["beta", "Cp, RC", "best omega0", "Cp", "/ RC"], fig12_optima_rows(rows))
+    return text
+
+
+@block("fig12_seeding")
+def _(d, ctx):
     seeded = d.rows("fig12_settled_h002.csv")
     rest = {r["case"]: r for r in d.rows("fig12_settled_rest_h002.csv")}
-    return seeded, rest
-
-
-@block("fig12_settled")
-def _(d, ctx):
-    seeded, rest = fig12_settled(d)
-    n = len(seeded)
     settled = [r for r in seeded if r["settling"] == "settled"]
-    rest_settled = [r for r in rest.values() if r["settling"] == "settled"]
-    unsettled = [r for r in seeded if r["settling"] != "settled"]
     diff = [r for r in seeded if r["hysteresis"].startswith("different")]
     n_seeded = sum(1 for r in seeded if r["seeded_from"])
     t_rest = sum(num(r["t_reached"]) for r in rest.values())
     t_seed = sum(num(r["t_reached"]) - (num(r["seeded_at"]) if r["seeded_from"] else 0)
                  for r in seeded)
-
-    def point(r):
-        return f"beta = {r['circuit.beta']}, omega0 = {r['circuit.omega0']}"
-
-    text = para(ctx, f"""Of the {n} points, {len(rest_settled)} settled from rest by the cap (t = 400)
-        and {len(settled)} in the seeded sweep ({n_seeded} of its cases started from a neighbour).
-        {('Not settled: ' + '; '.join(point(r) for r in unsettled) + '.') if unsettled else 'Every point settled.'}
-        Summed over the map, the time the runs took to settle was {fx(t_rest, 0)} time units from
-        rest and {fx(t_seed, 0)} with seeding ({pct(t_seed / t_rest - 1, 0)}); on one grid the cost
-        follows the time.""")
+    text = para(ctx, f"""Seeded, {n_seeded} of the {len(seeded)} cases started from a neighbour
+        and {len(settled)} settled. Summed over the map, the runs took {fx(t_rest, 0)} time units
+        to settle from rest and {fx(t_seed, 0)} seeded ({pct(t_seed / t_rest - 1, 0)}); on one
+        grid the cost follows the time.""")
     if diff:
         text += "\n\n" + para(ctx, f"""{len(diff)} point(s) landed on another state from the
             neighbour than from rest (both kept in the tables):""")
@@ -1256,23 +1280,6 @@ def _(d, ctx):
                                  for r in diff])
     else:
         text += "\n\n" + para(ctx, "No point landed on another state from the neighbour than from rest.")
-    rows = []
-    betas = []
-    for r in seeded:
-        if r["circuit.beta"] not in betas:
-            betas.append(r["circuit.beta"])
-    for b in betas:
-        group = [r for r in seeded if r["circuit.beta"] == b and r["settling"] == "settled"
-                 and num(r["cp"]) is not None]
-        rc = [r for r in group if num(r["circuit.omega0"]) == 0]
-        if not group:
-            rows.append([b, "-", "-", "-", "-"])
-            continue
-        best = max(group, key=lambda r: num(r["cp"]))
-        rows.append([b, sig(num(rc[0]["cp"]), 3) if rc else "not settled", best["circuit.omega0"],
-                     sig(num(best["cp"]), 3),
-                     ratio(num(best["cp"]), num(rc[0]["cp"])) if rc else "-"])
-    text += "\n\n" + table(["beta", "Cp, RC", "best omega0", "Cp", "/ RC"], rows)
     return text
 
 
