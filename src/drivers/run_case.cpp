@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <exception>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -291,7 +292,9 @@ int branch_case(const std::filesystem::path& src, const std::filesystem::path& d
     throw InputError(fmt::format("--restart {} --out {}: a branch needs a directory of its "
                                  "own; leave --out away to continue the run itself",
                                  src.string(), dst.string()));
-  const output::RunDirectoryLock src_lock(src, "--restart --out");
+  // Held while the source is read (its checkpoint, and its records, checked and copied),
+  // then let go: the branch runs in dst alone, and other branches may start from src.
+  std::optional<output::RunDirectoryLock> src_lock(std::in_place, src, "--restart --out");
   const auto bound = case_and_checkpoint(src);
   const Params& from = bound.first;
   const Checkpoint& ckpt = bound.second;
@@ -303,6 +306,7 @@ int branch_case(const std::filesystem::path& src, const std::filesystem::path& d
     const auto begin_branch = [&] {
       mark_run_in_progress(dst);
       copy_record(src, dst);
+      src_lock.reset();
       output::write_text_atomically(dst / "config.toml", resolved_toml(p));
     };
     nlohmann::json branch = {{"run", fs::absolute(src).lexically_normal().string()},

@@ -276,6 +276,7 @@ struct Running {
   std::unique_ptr<output::RunDirectoryLock> lock;
   bool restarted = false; ///< the child is `run --restart` from the case's checkpoint
   bool seeded = false;    ///< the child is a branch from a neighbour's checkpoint
+  std::optional<std::size_t> seed_source; ///< that neighbour
 };
 
 /// sweep.seed = "both": the same sweep from rest, in OUT/rest.
@@ -576,7 +577,7 @@ std::vector<CaseRecord> run_share(const Pool& pool, const CaseSource& source) {
       report(i, "failed (" + error + ")");
       return;
     }
-    running.push_back({pid, i, Stopwatch(), std::move(lock), restart, seed.has_value()});
+    running.push_back({pid, i, Stopwatch(), std::move(lock), restart, seed.has_value(), seed});
   };
   auto start = [&](std::size_t i) {
     const fs::path dir = case_dir(spec, i);
@@ -628,6 +629,14 @@ std::vector<CaseRecord> run_share(const Pool& pool, const CaseSource& source) {
     std::optional<std::size_t> seed;
     if (pool.seeds && (*pool.seeds)[i]) {
       const std::size_t j = *(*pool.seeds)[i];
+      // A branch holds its source's lock while it copies the record: one branch from a
+      // neighbour at a time, the next one waits.
+      const bool busy = std::any_of(running.begin(), running.end(),
+                                    [j](const Running& r) { return r.seed_source == j; });
+      if (seed_usable(pool, j) && busy) {
+        waiting.push_back(i);
+        return;
+      }
       if (seed_usable(pool, j))
         seed = j;
       else if (wait_for_seeds && !finished(j)) {

@@ -109,6 +109,36 @@ check "...its record one history: case 0's rows up to the switch" "[ \"\$(sed -n
 "$exe" sweep seed.toml 2> n3.log; rc=$?
 check "a seeded case is complete for the next pass" "[ $rc = 0 ] && [ \$(grep -c 'skipped (complete)' n3.log) = 2 ]"
 
+# --- two cases from one neighbour: both start from it (a branch lets go of its source
+# once it has copied the record, and the sweep starts one branch from a source at a time)
+cat > fan.toml <<TOML
+[sweep]
+base = "$tiny"
+out = "f"
+jobs = 2
+seed = "neighbour"
+[sweep.set]
+"run.until" = "settled"
+"run.t_end" = 0.4
+[sweep.vary]
+"circuit.beta" = [0.3, 1.0]
+"circuit.omega0" = [0.5, 1.0]
+TOML
+"$exe" sweep fan.toml 2> f1.log
+"$exe" run "$tiny" --out y -q --set 'run.until="settled"' --set run.t_end=0.4 --set circuit.beta=0.3 --set circuit.omega0=0.5 --stop-at 0.3 > /dev/null 2>&1
+cp y/checkpoint.h5 f/case_0000/checkpoint.h5
+python3 - <<'PY'
+import json
+p = "f/case_0000/summary.json"
+s = json.load(open(p))
+s["settle"]["verdict"] = "settled"
+s["settle"]["stopped_early"] = True
+json.dump(s, open(p, "w"))
+PY
+rm -rf f/case_0001 f/case_0002 f/case_0003
+"$exe" sweep fan.toml 2> f2.log; rc=$?
+check "two cases seeded from one neighbour both start from it" "[ $rc = 0 ] && [ \"\$(col f/sweep.csv seeded_from 1)\" = case_0000 ] && [ \"\$(col f/sweep.csv seeded_from 2)\" = case_0000 ] && ! grep -q refused f2.log"
+
 # --- sweep.seed = "both": the same cases from rest too (OUT/rest), side by side
 sed -i 's/seed = "neighbour"/seed = "both"/' seed.toml
 "$exe" sweep seed.toml 2> b1.log; rc=$?
