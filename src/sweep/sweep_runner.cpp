@@ -439,6 +439,13 @@ pid_t spawn_case(const Pool& pool, std::size_t i, bool restart, std::string& err
                              "-q"});
     for (const std::string& o : changed_overrides(spec, *seed, i))
       args.insert(args.end(), {"--set", o});
+    // The cap counts from the switch: a neighbour that settled late must not leave the
+    // branch less time than a start from rest gets.
+    if (pool.t_ends) {
+      const auto src = read_json_object(case_dir(spec, *seed) / "summary.json");
+      const double from = src ? src->value("t_reached", 0.0) : 0.0;
+      args.insert(args.end(), {"--set", fmt::format("run.t_end={}", from + (*pool.t_ends)[i])});
+    }
   } else if (restart) {
     args.insert(args.end(), {"--restart", dir.string(), "-q"});
     if (extend_to > 0) args.insert(args.end(), {"--set", fmt::format("run.t_end={}", extend_to)});

@@ -104,6 +104,7 @@ rm -rf n/case_0001
 check "the seeded sweep completes" "[ $rc = 0 ]"
 check "case 1 started from case 0's settled state" "grep -q \"case_0001.*from its neighbour's settled state\" n2.log && [ \"\$(col n/sweep.csv seeded_from 1)\" = case_0000 ]"
 check "...at case 0's checkpoint" "python3 -c \"import sys; sys.exit(0 if abs(float(sys.argv[1]) - 0.3) < 0.02 else 1)\" \$(col n/sweep.csv seeded_at 1)"
+check "...its cap counted from the neighbour's stop (0.4 + 0.4)" "grep -q '^t_end = 0.8' n/case_0001/config.toml"
 check "...with circuit.beta changed" "grep -q 'beta = 1.0' n/case_0001/config.toml && python3 -c \"import json,sys; sys.exit(0 if json.load(open('n/case_0001/summary.json'))['branched_from']['changed']['circuit.beta'] == 1.0 else 1)\""
 check "...its record one history: case 0's rows up to the switch" "[ \"\$(sed -n 10p n/case_0001/timeseries.csv)\" = \"\$(sed -n 10p n/case_0000/timeseries.csv)\" ]"
 "$exe" sweep seed.toml 2> n3.log; rc=$?
