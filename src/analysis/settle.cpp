@@ -176,10 +176,6 @@ SettleVerdict judge_still(std::span<const double> t, std::span<const double> y,
   return v;
 }
 
-} // namespace
-
-namespace {
-
 /// The two windows of n cycles at the end of `cyc` into v, and the quantities they compare.
 std::vector<Compared> compared_windows(std::span<const double> t, std::span<const double> y,
                                        std::span<const double> w_r,

@@ -409,54 +409,39 @@ json estimate_quantities(const std::vector<Level>& levels, const std::vector<jso
       if (ok) have.emplace_back(levels[i].h, results[i][q.key].get<double>()), have_level.push_back(i);
     }
     e["values"] = values;
-    if (have.size() == 2 && assumed_order) {
-      const std::vector<std::size_t> used(have_level.begin(), have_level.end());
-      if (const std::string why = unfit_levels(levels, results, used); !why.empty()) {
-        e["finest"] = have.back().second;
-        e["note"] = why;
-        out[q.name] = e;
-        continue;
-      }
-      const auto& [h2, f2] = have[0];
-      const auto& [h1, f1] = have[1];
-      const analysis::ConvergenceEstimate est =
-          analysis::two_level_estimate(h1, f1, h2, f2, *assumed_order);
-      e["levels_used"] = {h1, h2};
-      e["finest"] = f1;
-      e["convergence"] = "assumed order";
-      e["order"] = *assumed_order;
-      e["extrapolated"] = optional_json(est.extrapolated);
-      e["band"] = optional_json(est.band);
-      e["gci_fine"] = optional_json(est.gci_fine);
-      if (const auto se = level_stderr(q, results, have_level[1])) e["sampling_error"] = *se;
-      out[q.name] = e;
-      continue;
-    }
-    if (have.size() < 3) {
+    const bool two = have.size() == 2 && assumed_order;
+    if (have.size() < 3 && !two) {
       e["note"] = fmt::format("{} complete level(s) with a value: no estimate", have.size());
       out[q.name] = e;
       continue;
     }
-    const std::vector<std::size_t> used(have_level.end() - 3, have_level.end());
+    const std::ptrdiff_t n_used = two ? 2 : 3;
+    const std::vector<std::size_t> used(have_level.end() - n_used, have_level.end());
     if (const std::string why = unfit_levels(levels, results, used); !why.empty()) {
       e["finest"] = have.back().second;
       e["note"] = why;
       out[q.name] = e;
       continue;
     }
-    const auto& [h3, f3] = have[have.size() - 3];
     const auto& [h2, f2] = have[have.size() - 2];
     const auto& [h1, f1] = have[have.size() - 1];
+    const double h3 = two ? 0 : have[have.size() - 3].first;
     const analysis::ConvergenceEstimate est =
-        analysis::three_level_estimate(h1, f1, h2, f2, h3, f3);
-    e["levels_used"] = {h1, h2, h3};
+        two ? analysis::two_level_estimate(h1, f1, h2, f2, *assumed_order)
+            : analysis::three_level_estimate(h1, f1, h2, f2, h3, have[have.size() - 3].second);
+    e["levels_used"] = two ? json{h1, h2} : json{h1, h2, h3};
     e["finest"] = f1;
-    e["convergence"] = analysis::to_string(est.kind);
-    e["ratio_of_differences"] = est.ratio_of_differences;
+    e["convergence"] = two ? "assumed order" : analysis::to_string(est.kind);
+    if (!two) e["ratio_of_differences"] = est.ratio_of_differences;
     e["order"] = optional_json(est.order);
     e["extrapolated"] = optional_json(est.extrapolated);
     e["band"] = optional_json(est.band);
     e["gci_fine"] = optional_json(est.gci_fine);
+    if (two) {
+      if (const auto se = level_stderr(q, results, have_level[1])) e["sampling_error"] = *se;
+      out[q.name] = e;
+      continue;
+    }
     std::vector<std::string> notes;
     // Said, not hidden: with r^p - 1 near 0 the extrapolation and the band blow up.
     if (est.order && *est.order < 0.5)

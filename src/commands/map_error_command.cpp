@@ -28,29 +28,31 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-/// One map at one resolution: its directory, cases.csv's text and its grid spacing.
+/// One map at one resolution: its directory, its cases (the sweep file it ran, as copied
+/// into it) and its grid spacing.
 struct MapLevel {
   fs::path dir;
-  std::string cases;
+  sweep::SweepSpec spec;
   double h = 0;
-  std::size_t n_cases = 0;
 };
 
-/// Reads a sweep directory as a level: its cases.csv, and h = fluid.x.spacing of its first
-/// case with a config.toml (every case of a map shares the grid). InputError naming the
-/// directory otherwise.
+/// Reads a sweep directory as a level: its sweep.toml's cases, and h = fluid.x.spacing of
+/// its first case with a config.toml (every case of a map shares the grid). InputError
+/// naming the directory otherwise.
 MapLevel read_level(const fs::path& dir) {
   MapLevel lv;
   lv.dir = dir;
   try {
-    lv.cases = output::read_regular_file(dir / "cases.csv", output::kMaxSmallFileBytes);
+    lv.spec = sweep::parse_sweep(
+        output::read_regular_file(dir / "sweep.toml", output::kMaxSmallFileBytes),
+        dir / "sweep.toml");
   } catch (const std::runtime_error& e) {
     throw InputError(fmt::format("map-error: {} is no sweep directory ({})", dir.string(),
                                  e.what()));
   }
-  lv.n_cases = std::size_t(std::max<long>(0, long(std::count(lv.cases.begin(), lv.cases.end(), '\n')) - 1));
-  for (std::size_t i = 0; i < lv.n_cases; ++i) {
-    const fs::path config = dir / sweep::case_dir_name(i, lv.n_cases) / "config.toml";
+  const std::size_t n = lv.spec.cases.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const fs::path config = dir / sweep::case_dir_name(i, n) / "config.toml";
     if (!fs::exists(config)) continue;
     const Params p = load_case(config.string());
     if (p.fluid.model != FluidModelKind::NavierStokes)
@@ -62,20 +64,6 @@ MapLevel read_level(const fs::path& dir) {
   throw InputError(fmt::format("map-error: {} has no case that has run", dir.string()));
 }
 
-/// The first line of cases.csv (the header) and row i's cells, as text.
-std::vector<std::string> csv_line(const std::string& text, std::size_t line) {
-  std::size_t start = 0;
-  for (std::size_t k = 0; k < line; ++k)
-    start = text.find('\n', start) + 1;
-  const std::string row = text.substr(start, text.find('\n', start) - start);
-  std::vector<std::string> cells;
-  std::size_t a = 0;
-  for (std::size_t b; (b = row.find(',', a)) != std::string::npos; a = b + 1)
-    cells.push_back(row.substr(a, b - a));
-  cells.push_back(row.substr(a));
-  return cells;
-}
-
 std::string cell(const json& e, const char* key) {
   if (!e.contains(key) || e[key].is_null()) return "";
   if (e[key].is_string()) return sweep::csv_field(e[key].get<std::string>());
@@ -85,8 +73,10 @@ std::string cell(const json& e, const char* key) {
 /// The table: per case, its values, then per quantity the finest level's value, the
 /// extrapolated value, the band, the finest level's sampling error, the order and a note.
 std::string map_error_csv(const std::vector<MapLevel>& levels, std::optional<double> order) {
-  const std::vector<std::string> header = csv_line(levels.front().cases, 0);
-  std::vector<std::string> cols(header.begin(), header.end());
+  const sweep::SweepSpec& spec = levels.front().spec;
+  std::vector<std::string> cols{"case"};
+  for (const std::string& k : spec.varied_keys)
+    cols.push_back(sweep::csv_field(k));
   const char* quantities[] = {"omega", "tip_p2p", "Cp"};
   for (const char* q : quantities)
     for (const char* k : {"finest", "extrapolated", "band", "sampling_error", "order", "note"})
@@ -96,15 +86,18 @@ std::string map_error_csv(const std::vector<MapLevel>& levels, std::optional<dou
   std::vector<converge::Level> lv;
   for (const MapLevel& m : levels)
     lv.push_back({m.h, {}});
-  for (std::size_t i = 0; i < levels.front().n_cases; ++i) {
+  const std::size_t n = spec.cases.size();
+  for (std::size_t i = 0; i < n; ++i) {
     std::vector<json> results;
     std::vector<std::string> modes;
     for (const MapLevel& m : levels) {
-      results.push_back(converge::level_results(m.dir / sweep::case_dir_name(i, m.n_cases)));
+      results.push_back(converge::level_results(m.dir / sweep::case_dir_name(i, n)));
       modes.push_back(results.back().value("mode", ""));
     }
     const json q = converge::estimate_quantities(lv, results, order);
-    std::vector<std::string> row = csv_line(levels.front().cases, i + 1);
+    std::vector<std::string> row{fmt::format("{}", i)};
+    for (const sweep::Assignment& a : spec.cases[i].varied)
+      row.push_back(sweep::csv_field(a.display));
     for (const char* name : quantities)
       for (const char* k : {"finest", "extrapolated", "band", "sampling_error", "order", "note"})
         row.push_back(cell(q[name], k));
@@ -144,7 +137,7 @@ struct MapErrorCommand final : Command {
     std::sort(levels.begin(), levels.end(),
               [](const MapLevel& a, const MapLevel& b) { return a.h > b.h; }); // coarse first
     for (std::size_t k = 1; k < levels.size(); ++k) {
-      if (levels[k].cases != levels[0].cases)
+      if (sweep::cases_csv(levels[k].spec) != sweep::cases_csv(levels[0].spec))
         throw InputError(fmt::format("map-error: {} and {} hold different cases (cases.csv): "
                                      "a map's levels must be the same sweep on other grids",
                                      levels[0].dir.string(), levels[k].dir.string()));
@@ -158,7 +151,8 @@ struct MapErrorCommand final : Command {
                        "refinement study), or give three grids for an observed order");
     output::write_text_atomically(
         out, map_error_csv(levels, order > 0 ? std::optional<double>(order) : std::nullopt));
-    fmt::print(stderr, "map-error: {} points on {} grids (h = {}): {}\n", levels.front().n_cases,
+    fmt::print(stderr, "map-error: {} points on {} grids (h = {}): {}\n",
+               levels.front().spec.cases.size(),
                levels.size(), fmt::join([&] {
                  std::vector<double> h;
                  for (const MapLevel& m : levels)

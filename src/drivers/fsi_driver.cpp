@@ -122,12 +122,12 @@ public:
         const bool settled = settled_by(t1);
         const bool last = t1 >= t_end * (1 - 1e-12) || settled;
         sample_if_due(t1, last);
+        if (last) checkpoint_at_end();
         if (settled) {
-          stop_settled(t1, progress);
+          report_settled(t1, progress);
           break;
         }
         if (checkpoint_if_due(t1, last, control)) break;
-        if (last) checkpoint_at_cap();
         prog.update(t1, [&] { return progress_details(); });
       }
     } catch (const SolverError& e) {
@@ -203,23 +203,22 @@ private:
     return true;
   }
 
-  /// A settled stop: a checkpoint at the stop (when the case takes checkpoints), from
-  /// which a neighbour can branch or the run continue.
-  void stop_settled(double t1, bool progress) {
-    if (p_.coupling.checkpoint_dt > 0) checkpoint_now();
+  /// A settled stop, said.
+  void report_settled(double t1, bool progress) const {
     if (progress)
       fmt::print(stderr, "\npiezoflag run: settled at t = {:.6g} (run.t_end = {:g}): {}\n", t1,
                  p_.run.t_end, out_.settle->reason);
   }
 
-  /// run.until = "settled" reached its cap unsettled: a checkpoint at the cap, so that the
-  /// run continues from there when the cap is raised (`run --restart DIR --set
-  /// run.t_end=...`, or a sweep whose cap went up).
-  void checkpoint_at_cap() {
+  /// run.until = "settled": a checkpoint at the run's last step, settled or at the cap
+  /// (when the case takes checkpoints), from which a neighbour can branch or the run
+  /// continue when the cap is raised (`run --restart DIR --set run.t_end=...`, or a sweep
+  /// whose cap went up).
+  void checkpoint_at_end() {
     if (p_.run.until == RunUntil::Settled && p_.coupling.checkpoint_dt > 0) checkpoint_now();
   }
 
-  /// A checkpoint off the schedule (at a settled stop, at the cap).
+  /// The run's whole state to the sink, now.
   void checkpoint_now() {
     Checkpoint c = system_.save();
     schedule_.save(c);
@@ -231,9 +230,7 @@ private:
     OutputSchedule& ck = schedule_.checkpoints;
     if (!ck.is_due(t1) || last) return false;
     ck.pass(t1);
-    Checkpoint c = system_.save();
-    schedule_.save(c);
-    if (sink_ && sink_->on_checkpoint) sink_->on_checkpoint(c);
+    checkpoint_now();
     if (control && control->stop_at >= 0 && t1 >= control->stop_at - 1e-12) {
       out_.status = "partial";
       out_.reason = fmt::format("stopped at the checkpoint at t = {:.6g} (--stop-at {:g}): "

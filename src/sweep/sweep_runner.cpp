@@ -382,6 +382,15 @@ void write_case_mark(const Pool& pool, std::size_t i, const std::string& status)
   output::write_json_atomically(case_dir(spec, i) / "sweep_case.json", mark);
 }
 
+/// Whether a run's summary.json says it stopped once settled, before its cap (its last
+/// checkpoint then holds the settled state).
+bool stopped_settled(const std::optional<json>& summary) {
+  if (!summary) return false;
+  const auto settle = summary->find("settle");
+  return settle != summary->end() && settle->is_object() &&
+         settle->value("verdict", "") == "settled" && settle->value("stopped_early", false);
+}
+
 /// What a complete case on disk that differs from case i only by its cap (run.t_end,
 /// raised since) needs: nothing (it stopped once settled, before either cap), to continue
 /// from its checkpoint to the new cap, or to start over (none of these applies).
@@ -398,10 +407,7 @@ Extension extension_of(const fs::path& dir, const Pool& pool, std::size_t i) {
   if (t_end == mark->end() || !t_end->is_number() ||
       !(t_end->get<double>() < (*pool.t_ends)[i]))
     return Extension::None;
-  const auto settle = summary->find("settle");
-  if (settle != summary->end() && settle->is_object() &&
-      settle->value("verdict", "") == "settled" && settle->value("stopped_early", false))
-    return Extension::Settled;
+  if (stopped_settled(summary)) return Extension::Settled;
   return fs::exists(dir / "checkpoint.h5") ? Extension::Continue : Extension::None;
 }
 
@@ -420,10 +426,7 @@ bool seed_usable(const Pool& pool, std::size_t j) {
   const fs::path dir = case_dir(*pool.spec, j);
   if (!case_is_complete(dir, (*pool.hashes)[j]) || !fs::exists(dir / "checkpoint.h5"))
     return false;
-  const auto summary = read_json_object(dir / "summary.json");
-  const auto settle = summary ? summary->find("settle") : summary->end();
-  return summary && settle != summary->end() && settle->is_object() &&
-         settle->value("verdict", "") == "settled" && settle->value("stopped_early", false);
+  return stopped_settled(read_json_object(dir / "summary.json"));
 }
 
 /// `EXE run BASE --out DIR -q --set k=v ...` (or, `restart`, `EXE run --restart DIR -q`)
