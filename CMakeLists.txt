@@ -26,6 +26,7 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(LAPACK REQUIRED)
+find_package(NLopt 2.7 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # Sweeps share their cases out over MPI ranks (OpenMPI from Debian).
 find_package(MPI REQUIRED COMPONENTS CXX)
@@ -277,6 +278,15 @@ std::string_view ghia1982_csv_text() {
 ]==])
 target_sources(piezoflag_validation PRIVATE ${PIEZOFLAG_GHIA_CPP})
 
+# The optimizer (`piezoflag optimize`): a Gaussian-process surrogate, Bayesian optimization,
+# the loop over rounds of the sweep runner. Not installed: only the executable needs it.
+add_library(piezoflag_optimize
+  src/optimize/gaussian_process.cpp
+  src/optimize/bayes_opt.cpp
+  src/optimize/optimize_file.cpp
+  src/optimize/optimizer.cpp)
+target_link_libraries(piezoflag_optimize PUBLIC piezoflag_core PRIVATE NLopt::nlopt)
+
 # The subcommands, one file each (src/commands/command.hpp): the top of the house.
 add_library(piezoflag_commands
   src/commands/run_command.cpp
@@ -287,11 +297,12 @@ add_library(piezoflag_commands
   src/commands/sweep_command.cpp
   src/commands/keys_command.cpp
   src/commands/converge_command.cpp
-  src/commands/map_error_command.cpp)
+  src/commands/map_error_command.cpp
+  src/commands/optimize_command.cpp)
 set_source_files_properties(src/commands/converge_command.cpp PROPERTIES COMPILE_DEFINITIONS
   PIEZOFLAG_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 target_link_libraries(piezoflag_commands PUBLIC piezoflag_core piezoflag_validation
-  piezoflag_bench CLI11::CLI11)
+  piezoflag_bench piezoflag_optimize CLI11::CLI11)
 
 add_executable(piezoflag src/main.cpp)
 target_link_libraries(piezoflag PRIVATE piezoflag_commands)

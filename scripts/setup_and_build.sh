@@ -8,7 +8,7 @@ packages=(
   build-essential cmake
   libsundials-dev libsuitesparse-dev liblapack-dev libeigen3-dev libhdf5-dev
   doctest-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
-  libfftw3-dev libopenmpi-dev openmpi-bin pkg-config
+  libfftw3-dev libnlopt-dev libopenmpi-dev openmpi-bin pkg-config
   python3-numpy python3-matplotlib python3-h5py python3-pandas hdf5-tools
 )
 missing=()

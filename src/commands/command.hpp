@@ -31,6 +31,7 @@ std::unique_ptr<Command> make_sweep_command();
 std::unique_ptr<Command> make_keys_command();
 std::unique_ptr<Command> make_converge_command();
 std::unique_ptr<Command> make_map_error_command();
+std::unique_ptr<Command> make_optimize_command();
 
 /// Every subcommand, in the order of the help text.
 inline std::vector<std::unique_ptr<Command>> all_commands() {
@@ -44,6 +45,7 @@ inline std::vector<std::unique_ptr<Command>> all_commands() {
   all.push_back(make_keys_command());
   all.push_back(make_converge_command());
   all.push_back(make_map_error_command());
+  all.push_back(make_optimize_command());
   return all;
 }
 

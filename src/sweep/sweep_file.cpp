@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -97,8 +98,10 @@ bool is_case_key(std::string_view key) {
 }
 
 void flatten(const std::filesystem::path& file, const toml::table& t, const std::string& prefix,
-             bool ranges_allowed, const std::string& section, std::vector<Leaf>& out) {
+             bool ranges_allowed, const std::string& section, std::vector<Leaf>& out,
+             bool list_case = false) {
   for (auto&& [k, v] : t) {
+    if (list_case && prefix.empty() && k.str() == "seed_case") continue; // not a case key
     std::string key = prefix.empty() ? std::string() : prefix + ".";
     key += k.str();
     const toml::table* sub = v.as_table();
@@ -125,9 +128,10 @@ void flatten(const std::filesystem::path& file, const toml::table& t, const std:
 
 /// The leaves of a key table in file order (toml++ keeps tables sorted by key).
 std::vector<Leaf> leaves_of(const std::filesystem::path& file, const toml::table& t,
-                            bool ranges_allowed, const std::string& section) {
+                            bool ranges_allowed, const std::string& section,
+                            bool list_case = false) {
   std::vector<Leaf> out;
-  flatten(file, t, "", ranges_allowed, section, out);
+  flatten(file, t, "", ranges_allowed, section, out, list_case);
   std::stable_sort(out.begin(), out.end(), [](const Leaf& a, const Leaf& b) {
     const auto &pa = a.node->source().begin, &pb = b.node->source().begin;
     return std::pair(pa.line, pa.column) < std::pair(pb.line, pb.column);
@@ -247,7 +251,7 @@ void expand_product(const std::filesystem::path& file, const toml::table& vary, 
   }
   // Mixed-radix counting, the last key fastest (nested loops in file order).
   for (std::size_t i = 0; i < total; ++i) {
-    SweepCase c{i, {}};
+    SweepCase c{i, {}, std::nullopt};
     std::size_t rest = i;
     c.varied.resize(axes.size());
     for (std::size_t a = axes.size(); a-- > 0;) {
@@ -266,6 +270,21 @@ std::string key_list(const std::vector<Leaf>& leaves) {
   return fmt::format("{}", fmt::join(keys, ", "));
 }
 
+/// A list case's `seed_case = J` (the earlier case it starts from).
+std::optional<std::size_t> take_seed_case(const std::filesystem::path& file, const toml::table& table,
+                                          std::size_t i, const std::string& section) {
+  const toml::node* node = table.get("seed_case");
+  if (!node) return std::nullopt;
+  const auto j = node->value<std::int64_t>();
+  if (!node->is_integer() || !j || *j < 0 || static_cast<std::size_t>(*j) >= i)
+    fail(file, *node,
+         fmt::format("{}.seed_case = {}: allowed an earlier case's index, 0 to {} (the case "
+                     "starts from that case's settled state)",
+                     section, toml_text(file, *node), i == 0 ? std::string("none for the first case")
+                                                             : fmt::format("{}", i - 1)));
+  return static_cast<std::size_t>(*j);
+}
+
 void expand_list(const std::filesystem::path& file, const toml::node& cases_node, SweepSpec& spec) {
   const toml::array* cases = cases_node.as_array();
   if (!cases || !cases->is_array_of_tables())
@@ -277,7 +296,8 @@ void expand_list(const std::filesystem::path& file, const toml::node& cases_node
   for (std::size_t i = 0; i < cases->size(); ++i) {
     const auto& table = *(*cases)[i].as_table();
     const std::string section = fmt::format("sweep.case[{}]", i);
-    std::vector<Leaf> leaves = leaves_of(file, table, false, section);
+    const std::optional<std::size_t> seed_case = take_seed_case(file, table, i, section);
+    std::vector<Leaf> leaves = leaves_of(file, table, false, section, true);
     if (leaves.empty()) fail(file, table, section + " sets no keys");
     if (i == 0) {
       first = leaves;
@@ -288,7 +308,7 @@ void expand_list(const std::filesystem::path& file, const toml::node& cases_node
            fmt::format("{} sets {} but sweep.case[0] sets {}: every case sets the same keys",
                        section, key_list(leaves), key_list(first)));
     }
-    SweepCase c{i, {}};
+    SweepCase c{i, {}, seed_case};
     for (const std::string& key : spec.varied_keys) {
       const auto it =
           std::find_if(leaves.begin(), leaves.end(), [&](const Leaf& l) { return l.key == key; });
@@ -322,10 +342,6 @@ void read_seed(const std::filesystem::path& file, const toml::table& sweep, Swee
          fmt::format("sweep.seed = \"{}\" is not allowed: allowed \"rest\", \"neighbour\", "
                      "\"both\"",
                      text));
-  if (spec.seed != Seed::Rest && spec.mode != Mode::Product)
-    fail(file, *seed,
-         "sweep.seed = \"neighbour\" or \"both\" needs mode = \"product\": a neighbour is "
-         "the case one value away along a varied key");
 }
 
 void read_jobs(const std::filesystem::path& file, const toml::table& sweep, SweepSpec& spec) {
@@ -461,6 +477,13 @@ SweepSpec parse_sweep(std::string_view text, const std::filesystem::path& file) 
     expand_list(file, *cases, spec);
   }
   check_set_not_varied(file, set, spec.varied_keys);
+  if (spec.seed == Seed::Rest)
+    for (const SweepCase& c : spec.cases)
+      if (c.seed_case)
+        fail(file, *cases,
+             fmt::format("sweep.case[{}].seed_case = {} with seed = \"rest\": a case starts "
+                         "from another's state only with seed = \"neighbour\" or \"both\"",
+                         c.index, *c.seed_case));
   return spec;
 }
 

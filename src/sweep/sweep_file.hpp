@@ -15,10 +15,13 @@
 ///     [sweep.vary]                        # product mode: the last key varies fastest
 ///     "circuit.omega0" = [0.0, 15.0]
 ///     "flag.heave.omega" = { from = 0.5, to = 30.0, count = 40, spacing = "log" }
-///     # list mode instead: [[sweep.case]] tables of key = value, all with the same keys
+///     # list mode instead: [[sweep.case]] tables of key = value, all with the same keys;
+///     # seed_case = J in one makes it start from case J (J earlier; seed "neighbour" or
+///     # "both"; in list mode the cases without one start from rest)
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -55,6 +58,9 @@ struct Assignment {
 struct SweepCase {
   std::size_t index = 0;          ///< position in expansion order (directory case_NNNN)
   std::vector<Assignment> varied; ///< one per SweepSpec::varied_keys, in that order
+  /// List mode, `seed_case = J` in its [[sweep.case]]: start from case J's settled state
+  /// (J < index) instead of the neighbour the sweep would choose (seed "neighbour"/"both").
+  std::optional<std::size_t> seed_case;
 };
 
 /// A parsed and expanded sweep file.

@@ -304,19 +304,46 @@ bool can_branch(const SweepSpec& spec, const std::vector<Params>& params, std::s
          (params[from].circuit.omega0 > 0) == (params[to].circuit.omega0 > 0);
 }
 
+/// A list case's seed_case: a branch may change every key the two cases differ in, and
+/// neither adds nor removes the inductor; InputError naming both cases otherwise.
+void check_explicit_seed(const SweepSpec& spec, const std::vector<Params>& params, std::size_t from,
+                         std::size_t to) {
+  const auto& allowed = keys_a_branch_may_change();
+  for (std::size_t k = 0; k < spec.varied_keys.size(); ++k)
+    if (spec.cases[from].varied[k].value != spec.cases[to].varied[k].value &&
+        std::find(allowed.begin(), allowed.end(), spec.varied_keys[k]) == allowed.end())
+      throw InputError(fmt::format(
+          "sweep file {}: sweep.case[{}].seed_case = {}: the cases differ in {}, which a branch "
+          "cannot change (allowed: {})",
+          spec.file.string(), to, from, spec.varied_keys[k], fmt::join(allowed, ", ")));
+  if ((params[from].circuit.omega0 > 0) != (params[to].circuit.omega0 > 0))
+    throw InputError(fmt::format("sweep file {}: sweep.case[{}].seed_case = {}: one case has the "
+                                 "inductor (circuit.omega0 > 0) and the other not",
+                                 spec.file.string(), to, from));
+}
+
 /// sweep.seed: each case's neighbour, the nearest earlier case it can branch from (the
 /// previous value of the fastest key that allows it: along a row first, else down a
-/// column), or none (the first of each chain starts from rest).
+/// column), or none (the first of each chain starts from rest). In list mode, the case
+/// its seed_case names, or none.
 std::vector<std::optional<std::size_t>> seed_sources(const SweepSpec& spec,
                                                      const std::vector<Params>& params) {
   std::vector<std::optional<std::size_t>> seeds(spec.cases.size());
   if (spec.seed == Seed::Rest) return seeds;
-  for (std::size_t i = 1; i < spec.cases.size(); ++i)
+  for (std::size_t i = 1; i < spec.cases.size(); ++i) {
+    if (const auto j = spec.cases[i].seed_case) {
+      check_explicit_seed(spec, params, *j, i);
+      seeds[i] = *j;
+      continue;
+    }
+    // A list's cases are in no grid: only its own seed_case names a neighbour.
+    if (spec.mode == Mode::List) continue;
     for (std::size_t j = i; j-- > 0;)
       if (can_branch(spec, params, j, i)) {
         seeds[i] = j;
         break;
       }
+  }
   return seeds;
 }
 
@@ -785,7 +812,8 @@ int finish(const SweepSpec& spec, const std::vector<CaseRecord>& records, bool w
 
 /// InputError when spec.out already holds a sweep of other cases (its cases.csv differs):
 /// running there would clear that sweep's case directories one by one. The same cases
-/// (a resumed or extended run of the same sweep file) pass.
+/// (a resumed or extended run of the same sweep file) pass, and so do the same cases
+/// followed by new ones.
 void refuse_another_sweep(const SweepSpec& spec) {
   const fs::path old = spec.out / "cases.csv";
   std::error_code ec;
@@ -796,7 +824,10 @@ void refuse_another_sweep(const SweepSpec& spec) {
   } catch (const std::runtime_error& e) {
     throw InputError(fmt::format("sweep.out '{}': {}", spec.out.string(), e.what()));
   }
-  if (text == cases_csv(spec)) return;
+  // The same cases, or the same followed by more (a list extended: an optimization's
+  // next round) keep every case directory's meaning.
+  const std::string now = cases_csv(spec);
+  if (now.compare(0, text.size(), text) == 0 && (text.empty() || text.back() == '\n')) return;
   throw InputError(fmt::format(
       "sweep.out '{}' holds another sweep (its cases.csv lists other cases than {}): running "
       "there would replace its results; give another out (sweep.out or --out), or remove '{}' "

@@ -140,6 +140,53 @@ rm -rf f/case_0001 f/case_0002 f/case_0003
 "$exe" sweep fan.toml 2> f2.log; rc=$?
 check "two cases seeded from one neighbour both start from it" "[ $rc = 0 ] && [ \"\$(col f/sweep.csv seeded_from 1)\" = case_0000 ] && [ \"\$(col f/sweep.csv seeded_from 2)\" = case_0000 ] && ! grep -q refused f2.log"
 
+# --- a list's seed_case: a case starts from the case it names, whatever keys differ
+# (an optimizer's next point from its nearest settled run); a case naming none from rest
+cat > list.toml <<TOML
+[sweep]
+base = "$tiny"
+out = "l"
+jobs = 2
+mode = "list"
+seed = "neighbour"
+[sweep.set]
+"run.until" = "settled"
+"run.t_end" = 0.4
+[[sweep.case]]
+"circuit.beta" = 0.3
+"circuit.omega0" = 0.5
+[[sweep.case]]
+"circuit.beta" = 1.0
+"circuit.omega0" = 1.0
+seed_case = 0
+[[sweep.case]]
+"circuit.beta" = 2.0
+"circuit.omega0" = 0.5
+TOML
+"$exe" sweep list.toml 2> l1.log
+cp y/checkpoint.h5 l/case_0000/checkpoint.h5
+python3 - <<'PY'
+import json
+p = "l/case_0000/summary.json"
+s = json.load(open(p))
+s["settle"]["verdict"] = "settled"
+s["settle"]["stopped_early"] = True
+json.dump(s, open(p, "w"))
+PY
+rm -rf l/case_0001 l/case_0002
+"$exe" sweep list.toml 2> l2.log; rc=$?
+check "a list case with seed_case = 0 starts from case 0 (two keys changed)" "[ $rc = 0 ] && [ \"\$(col l/sweep.csv seeded_from 1)\" = case_0000 ] && grep -q 'beta = 1.0' l/case_0001/config.toml && grep -q 'omega0 = 1.0' l/case_0001/config.toml"
+check "...a list case without one starts from rest" "[ -z \"\$(col l/sweep.csv seeded_from 2)\" ]"
+sed 's/seed = "neighbour"/seed = "rest"/' list.toml > list_rest.toml
+"$exe" sweep list_rest.toml --out l_rest 2> lr.log; rc=$?
+check "seed_case with seed = rest is exit 2" "[ $rc = 2 ] && grep -q 'seed_case' lr.log && [ ! -e l_rest ]"
+sed 's/seed_case = 0/seed_case = 1/' list.toml > list_self.toml
+"$exe" sweep list_self.toml --out l_self 2> ls.log; rc=$?
+check "seed_case naming itself is exit 2 with the allowed range" "[ $rc = 2 ] && grep -q 'allowed an earlier case' ls.log"
+sed 's/"circuit.omega0" = 1.0/"circuit.omega0" = 0.0/' list.toml > list_rc.toml
+"$exe" sweep list_rc.toml --out l_rc 2> lc.log; rc=$?
+check "seed_case across the inductor (RLC -> RC) is exit 2" "[ $rc = 2 ] && grep -q 'inductor' lc.log"
+
 # --- sweep.seed = "both": the same cases from rest too (OUT/rest), side by side
 sed -i 's/seed = "neighbour"/seed = "both"/' seed.toml
 "$exe" sweep seed.toml 2> b1.log; rc=$?
