@@ -1283,6 +1283,13 @@ def _(d, ctx):
     return text
 
 
+@block("optimize_heave_output")
+def _(d, ctx):
+    """The printed answer of examples/optimize_heave_rlc.toml, as committed."""
+    text = d.path("optimize_heave_rlc.txt").read_text(encoding="utf-8")
+    return "```\n" + text + ("" if text.endswith("\n") else "\n") + "```"
+
+
 @block("sweep_grid_error")
 def _(d, ctx):
     x, _, _ = sweeps_grid(d)

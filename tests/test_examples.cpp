@@ -1,6 +1,8 @@
 // Every file in examples/ through the real program: each case file runs a few steps
 // (`piezoflag run EX --set run.t_end=0.05`) and must complete; each sweep file (a [sweep]
-// table, or a name sweep_*.toml) must pass `piezoflag sweep FILE --dry-run`. The files are
+// table, or a name sweep_*.toml) must pass `piezoflag sweep FILE --dry-run`, and each
+// optimization file (an [optimize] table, or optimize_*.toml) `piezoflag optimize FILE
+// --dry-run`. The files are
 // found by listing the folder, so a new example is covered without touching this test.
 #include <doctest/doctest.h>
 
@@ -33,8 +35,17 @@ const std::string kExecutable = PIEZOFLAG_EXECUTABLE;
 constexpr double kTEnd = 0.05;
 
 struct ExampleFiles {
-  std::vector<fs::path> cases, sweeps;
+  std::vector<fs::path> cases, sweeps, optimizations;
 };
+
+bool is_optimize_file(const fs::path& file) {
+  if (file.filename().string().rfind("optimize_", 0) == 0) return true;
+  try {
+    return toml::parse_file(file.string()).contains("optimize");
+  } catch (const toml::parse_error&) {
+    return false;
+  }
+}
 
 bool is_sweep_file(const fs::path& file) {
   if (file.filename().string().rfind("sweep_", 0) == 0) return true;
@@ -50,8 +61,12 @@ ExampleFiles example_files() {
   ExampleFiles f;
   for (const fs::directory_entry& e : fs::directory_iterator(kExamples)) {
     if (!e.is_regular_file() || e.path().extension() != ".toml") continue;
-    (is_sweep_file(e.path()) ? f.sweeps : f.cases).push_back(e.path());
+    if (is_optimize_file(e.path()))
+      f.optimizations.push_back(e.path());
+    else
+      (is_sweep_file(e.path()) ? f.sweeps : f.cases).push_back(e.path());
   }
+  std::sort(f.optimizations.begin(), f.optimizations.end());
   std::sort(f.cases.begin(), f.cases.end());
   std::sort(f.sweeps.begin(), f.sweeps.end());
   return f;
@@ -119,6 +134,24 @@ TEST_SUITE("examples" * piezoflag::testing::validation) {
                 << "; its output:\n"
                 << read_text(log));
       CHECK(rc == 0);
+      CHECK_FALSE(fs::exists(out));
+    }
+  }
+
+  TEST_CASE("every optimization file passes `piezoflag optimize --dry-run` and writes nothing") {
+    const ExampleFiles f = example_files();
+    REQUIRE(!f.optimizations.empty());
+    const TempDir tmp("example_optimizations");
+    for (const fs::path& file : f.optimizations) {
+      const std::string name = file.stem().string();
+      const fs::path out = tmp.path / name, log = tmp.path / (name + ".log");
+      const int rc =
+          run_command({kExecutable, "optimize", file.string(), "--dry-run", "--out", out.string()}, log);
+      INFO(name << ": piezoflag optimize " << file.string() << " --dry-run exited " << rc
+                << "; its output:\n"
+                << read_text(log));
+      CHECK(rc == 0);
+      CHECK(read_lines(log).size() >= 2); // the line saying so, and the start's points
       CHECK_FALSE(fs::exists(out));
     }
   }

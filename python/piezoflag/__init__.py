@@ -16,6 +16,10 @@
                       set={"run.t_end": 1})      # or a dict of the case's tables
     s = piezoflag.sweep({"sweep": {...}}, out="runs/s")
 
+    o = piezoflag.optimize("examples/optimize_fig12.toml", out="runs/o")
+    o.optimum, o.report["best_evaluation"], o.evaluations, o.surrogate
+    o = piezoflag.read_optimization("runs/o")
+
 A CSV file that is not as written (a cell that is no number, no header, a column named
 twice, a row of too few cells) raises piezoflag.TableError, a ValueError naming the file,
 the line and the column; a torn last row (no line end: a run stopped while writing it) is
@@ -26,7 +30,8 @@ directory's files are described in docs/user-guide.md ("The run directory", "Swe
 """
 from .rundir import Fields, FlagShape, Run, TableError, read_run, read_table
 from .sweepdir import Sweep, read_sweep
-from .execute import PiezoflagError, executable, run, sweep
+from .execute import PiezoflagError, executable, optimize, run, sweep
+from .optimizedir import Optimization, read_optimization
 from .toml_writer import dumps_toml, write_toml
 
 __all__ = ["Fields", "FlagShape", "Run", "TableError", "read_run", "read_table", "Sweep",

@@ -1,10 +1,11 @@
-"""Run the piezoflag executable: `piezoflag run` and `piezoflag sweep`."""
+"""Run the piezoflag executable: `piezoflag run`, `piezoflag sweep`, `piezoflag optimize`."""
 import os
 import shutil
 import subprocess
 import tempfile
 
 from .rundir import Run
+from .optimizedir import Optimization
 from .sweepdir import Sweep
 from .toml_writer import write_toml
 
@@ -105,3 +106,25 @@ def sweep(sweep_file, out=None, jobs=None, exe=None, check=True, extra=()):
         if jobs is not None:
             cmd += ["--jobs", str(int(jobs))]
         return _call(cmd, check, lambda: Sweep(out))
+
+
+def optimize(optimize_file, out=None, jobs=None, exe=None, check=True, extra=()):
+    """`piezoflag optimize FILE --out OUT [-j JOBS]`; returns the Optimization of OUT.
+
+    optimize_file: a path, or a dict {"optimize": {"base": ..., "vary": {"circuit.beta":
+    {"min": 0.1, "max": 30, "scale": "log"}}, "set": {...}}} (a relative base is taken from
+    the working directory). out: default a new temporary directory. The answer is in
+    .report (and .optimum); .stdout has the printed summary."""
+    out = os.fspath(out) if out is not None else tempfile.mkdtemp(prefix="piezoflag_optimize_")
+    if isinstance(optimize_file, dict):
+        sec = dict(optimize_file.get("optimize", {}))
+        if isinstance(sec.get("base"), (str, os.PathLike)):
+            sec["base"] = os.path.abspath(os.fspath(sec["base"]))
+        optimize_file = {**optimize_file, "optimize": sec}
+    with tempfile.TemporaryDirectory(prefix="piezoflag_case_") as tmp:
+        cmd = [executable(exe), "optimize", _case_file(optimize_file, tmp, "optimize.toml"),
+               "--out", out]
+        if jobs is not None:
+            cmd += ["--jobs", str(int(jobs))]
+        cmd += list(extra)
+        return _call(cmd, check, lambda: Optimization(out))

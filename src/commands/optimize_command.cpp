@@ -13,7 +13,7 @@ namespace piezoflag::commands {
 
 namespace {
 
-/// `optimize FILE [--out DIR] [-j N] [--no-run]`.
+/// `optimize FILE [--out DIR] [-j N] [--no-run] [--dry-run]`.
 struct OptimizeCommand final : Command {
   CLI::App* cmd = nullptr;
   bool chosen() const override { return static_cast<bool>(*cmd); }
@@ -32,6 +32,9 @@ struct OptimizeCommand final : Command {
     cmd->add_flag("--no-run", opt.no_run,
                   "write the next round into OUT/evaluations.toml and stop: run it with "
                   "`piezoflag sweep` (mpirun, --shard), then call optimize again");
+    cmd->add_flag("--dry-run", opt.dry_run,
+                  "validate the file and the case at the box's corners, print the start's "
+                  "points; run and write nothing");
   }
   int execute() override {
     std::error_code ec;

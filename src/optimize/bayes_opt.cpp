@@ -58,6 +58,14 @@ struct EiObjective {
   double best;
   std::size_t dimension;
   double operator()(const std::vector<double>& u) const {
+    // A point on top of one already run (or chosen for this batch) would only repeat it:
+    // the nugget keeps the model's sd there above zero, so exclude it outright.
+    for (const auto& x : gp->points()) {
+      double r2 = 0;
+      for (std::size_t k = 0; k < u.size(); ++k)
+        r2 += (u[k] - x[k]) * (u[k] - x[k]);
+      if (r2 < kMinSeparation * kMinSeparation) return 0.0;
+    }
     const GpPrediction p = gp->predict(u);
     return expected_improvement(p.mean, p.sd, best);
   }

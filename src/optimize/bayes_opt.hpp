@@ -36,9 +36,14 @@ GaussianProcess fit_model(const std::vector<Observation>& obs);
 /// an observed point (a lucky sample does not become the bar).
 double incumbent(const GaussianProcess& gp);
 
+/// Closest a proposed point may come to one already run or proposed (unit-cube distance):
+/// 0.5% of a key's range, well below any peak the surrogate can resolve.
+inline constexpr double kMinSeparation = 0.005;
+
 /// The point of largest expected improvement over `best` in the unit cube: the best of
 /// `candidates` random points and small moves around the observed points, then polished
-/// by BOBYQA. Returns the point and its expected improvement.
+/// by BOBYQA; none within kMinSeparation of a point of the model. Returns the point and
+/// its expected improvement.
 std::pair<std::vector<double>, double> maximize_ei(const GaussianProcess& gp, double best,
                                                    std::uint64_t seed, int candidates = 2000);
 

@@ -45,6 +45,7 @@ struct Evaluation {
   std::vector<double> values; ///< per searched key
   double ei = kNaN;           ///< expected improvement when proposed (search)
   std::optional<std::size_t> seed_case;
+  json info = nullptr;        ///< the guideline's inputs (beta, omega_s and its source, ...)
 };
 
 /// What a finished evaluation gave.
@@ -66,6 +67,7 @@ json evaluation_json(const OptimizeSpec& spec, const Evaluation& e) {
   json j{{"case", e.index}, {"round", e.round}, {"kind", e.kind}, {"values", values}};
   j["ei"] = std::isfinite(e.ei) ? json(e.ei) : json(nullptr);
   j["seed_case"] = e.seed_case ? json(*e.seed_case) : json(nullptr);
+  if (!e.info.is_null()) j["guideline"] = e.info;
   return j;
 }
 
@@ -79,6 +81,7 @@ Evaluation evaluation_from(const OptimizeSpec& spec, const json& j) {
   if (j.contains("ei") && j["ei"].is_number()) e.ei = j["ei"].get<double>();
   if (j.contains("seed_case") && j["seed_case"].is_number())
     e.seed_case = j["seed_case"].get<std::size_t>();
+  if (j.contains("guideline") && j["guideline"].is_object()) e.info = j["guideline"];
   return e;
 }
 
@@ -311,6 +314,18 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
   }
   const Params base = load_case(spec.base.string());
   const bool add_settled = needs_settled(spec, base);
+  if (opt.dry_run) {
+    fmt::print(stderr, "optimize: {} valid at every corner of the box (dry run: nothing written); "
+                       "the start's {} points:\n",
+               spec.file.string(), spec.initial_count());
+    for (const auto& u : latin_hypercube(spec.initial_count(), spec.dims.size(), spec.seed)) {
+      std::vector<double> v;
+      for (std::size_t k = 0; k < spec.dims.size(); ++k)
+        v.push_back(tidy(spec.dims[k].value(u[k])));
+      fmt::print("{}\n", key_values(spec, v));
+    }
+    return 0;
+  }
 
   fs::create_directories(spec.out);
   output::write_text_atomically(spec.out / "optimize.toml", spec.text);
@@ -431,10 +446,9 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
       if (std::isfinite(omega_s) && omega_s > 0 && beta > 0) {
         const analysis::InductorDesign g = analysis::design_inductor(beta, omega_s);
         if (kw < spec.dims.size()) e.values[kw] = tidy(g.omega0_recommended());
-        st.report["guideline_input"] = {{"beta", beta}, {"omega_s", omega_s},
-                                        {"omega_s_source", spec.omega_s ? "given" : "measured"},
-                                        {"omega0", g.omega0_recommended()},
-                                        {"inductor_helps", g.inductor_helps}};
+        e.info = {{"beta", beta}, {"omega_s", omega_s},
+                  {"omega_s_source", spec.omega_s ? "given" : "measured"},
+                  {"omega0", g.omega0_recommended()}, {"inductor_helps", g.inductor_helps}};
         fresh.push_back(e);
       }
     }
@@ -475,7 +489,7 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
   const double sign = spec.maximize ? 1.0 : -1.0;
   const GaussianProcess gp = fit_model(obs);
   const ModelOptimum mo = model_optimum(gp, spec.seed);
-  json report = st.report.is_null() ? json::object() : st.report;
+  json report = json::object();
   json optimum = json::object(), near = json::object();
   std::vector<double> opt_values;
   for (std::size_t k = 0; k < spec.dims.size(); ++k) {
@@ -502,14 +516,13 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
                                {"settling", outcomes[bc].results.value("settling", "")}};
   for (std::size_t i = 0; i < st.evs.size(); ++i)
     if (st.evs[i].kind == "guideline") {
-      json g = report.value("guideline_input", json::object());
+      json g = st.evs[i].info.is_object() ? st.evs[i].info : json::object();
       g["case"] = i;
       g["objective"] = outcomes[i].status == "complete" ? json(outcomes[i].value) : json(nullptr);
       g["objective_sd"] = std::isfinite(outcomes[i].noise) ? json(outcomes[i].noise) : json(nullptr);
       g["status"] = outcomes[i].status;
       report["guideline"] = g;
     }
-  report.erase("guideline_input");
   double cpu = 0;
   std::size_t failed = 0;
   for (const Outcome& o : outcomes) {
@@ -600,7 +613,7 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
              key_values(spec, st.evs[bc].values), spec.objective, outcomes[bc].value,
              outcomes[bc].noise, outcomes[bc].results.value("settling", "no settle test"));
   fmt::print("  expected improvement left: {:.3g}\n", mo.ei_left);
-  if (report.contains("guideline")) {
+  if (report.contains("guideline") && report["guideline"].contains("beta")) {
     const json& g = report["guideline"];
     fmt::print("  paper guideline at beta = {:.4g} (omega_s = {:.4g}, {}): omega0 = {:.4g}{} -> {} = {}\n",
                g["beta"].get<double>(), g["omega_s"].get<double>(), g["omega_s_source"].get<std::string>(),

@@ -34,6 +34,9 @@ struct OptimizeOptions {
   /// elsewhere (`mpirun piezoflag sweep OUT/evaluations.toml`, array tasks with --shard);
   /// the next call reads its results and goes on.
   bool no_run = false;
+  /// Validate the file and the case at every corner of the box, print the start's
+  /// points, run and write nothing.
+  bool dry_run = false;
   /// The executable each run uses.
   std::filesystem::path exe = "/proc/self/exe";
 };

@@ -218,6 +218,59 @@ class SweepDir(Base):
             piezoflag.read_sweep(self.tmp)
 
 
+class OptimizeDir(Base):
+    """`piezoflag optimize` from Python: the RC load of the heaved beam (6 runs)."""
+
+    @classmethod
+    def setUpClass(cls):
+        super().setUpClass()
+        cls.out = os.path.join(cls.tmp, "optimize")
+        cls.opt = piezoflag.optimize({"optimize": {
+            "base": os.path.join(EXAMPLES, "heave_cantilever_rc.toml"),
+            "evaluations": 6, "initial": 4, "batch": 2, "jobs": 2, "seed": 2,
+            "set": {"run.t_end": 8.0, "run.field_dt": 0.0, "flag.n_segments": N},
+            "vary": {"circuit.beta": {"min": 0.03, "max": 3.0, "scale": "log"}}}},
+            out=cls.out)
+
+    def test_report(self):
+        o = self.opt
+        self.assertEqual(o.status, "complete")
+        self.assertEqual(o.returncode, 0)
+        self.assertIn("optimum of cp", o.stdout)
+        beta = o.optimum["circuit.beta"]
+        self.assertTrue(0.03 <= beta <= 3.0)
+        best = o.report["best_evaluation"]
+        self.assertEqual(best["objective"], o.evaluations["objective"].max())
+        self.assertEqual(len(o.evaluations), 6)
+        self.assertEqual(list(o.evaluations["kind"][:4]), ["initial"] * 4)
+        self.assertEqual(len(o.surrogate), 41)
+        self.assertEqual(len(o.sweep), 6)
+        again = piezoflag.read_optimization(self.out)
+        self.assertEqual(again.report, o.report)
+
+    def test_missing(self):
+        with self.assertRaises(FileNotFoundError):
+            piezoflag.read_optimization(self.tmp)
+
+    def test_plot(self):
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            self.skipTest("no matplotlib")
+        import subprocess
+        png = os.path.join(self.tmp, "optimize.png")
+        subprocess.run([sys.executable, os.path.join(REPO, "scripts", "plot_optimize.py"),
+                        self.out, "--out", png], check=True, capture_output=True)
+        with open(png, "rb") as fh:
+            self.assertEqual(fh.read(8), b"\x89PNG\r\n\x1a\n")
+        # A study that has not finished is named, not plotted.
+        os.makedirs(os.path.join(self.tmp, "empty"), exist_ok=True)
+        r = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "plot_optimize.py"),
+                            os.path.join(self.tmp, "empty")], capture_output=True, text=True)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("optimize.json not found", r.stderr)
+
+
 class Errors(Base):
     def test_bad_case_raises_with_the_message(self):
         with self.assertRaises(piezoflag.PiezoflagError) as cm:
