@@ -33,6 +33,7 @@ import argparse
 import csv
 import difflib
 import io
+import json
 import math
 import re
 import shutil
@@ -1288,6 +1289,99 @@ def _(d, ctx):
     """The printed answer of examples/optimize_heave_rlc.toml, as committed."""
     text = d.path("optimize_heave_rlc.txt").read_text(encoding="utf-8")
     return "```\n" + text + ("" if text.endswith("\n") else "\n") + "```"
+
+
+def grid_index(values, x, log):
+    """x's position on a map's axis of sorted distinct values, in grid spacings (0 at the
+    first value; linear interpolation, on log values for a log axis)."""
+    f = (lambda v: math.log(v)) if log else (lambda v: v)
+    vs = [f(v) for v in values]
+    fx_ = f(x)
+    if fx_ <= vs[0]:
+        return (fx_ - vs[0]) / (vs[1] - vs[0])
+    for i in range(len(vs) - 1):
+        if fx_ <= vs[i + 1]:
+            return i + (fx_ - vs[i]) / (vs[i + 1] - vs[i])
+    return len(vs) - 1 + (fx_ - vs[-1]) / (vs[-1] - vs[-2])
+
+
+def optimizer_study(d, study):
+    """An optimize study's committed table and report: docs/data/optimize_STUDY.csv (its
+    optimize.csv) and optimize_STUDY_report.json (optimize.json's report)."""
+    rows = d.rows(f"optimize_{study}.csv")
+    report = json.loads(d.path(f"optimize_{study}_report.json").read_text(encoding="utf-8"))
+    return rows, report
+
+
+def simulated_time(r):
+    """The time units a run simulated itself (a branch counts from its switch)."""
+    t = num(r["t_reached"]) or 0.0
+    return t - (num(r.get("seeded_at", "")) or 0.0) if r.get("seeded_from") else t
+
+
+def optimizer_comparison(d, ctx, study, reference, axes, box):
+    """The optimizer's answer beside a dense settled map's best point. axes: [(key, log)];
+    box: {key: (min, max)} of the study."""
+    rows, rep = optimizer_study(d, study)
+    ref = [r for r in d.rows(reference) if r["settling"] == "settled" and num(r["cp"]) is not None]
+    inside = [r for r in ref if all(box[k][0] <= num(r[k]) <= box[k][1] for k, _ in axes)]
+    best_all = max(ref, key=lambda r: num(r["cp"]))
+    best_box = max(inside, key=lambda r: num(r["cp"]))
+    all_ref = d.rows(reference)
+    t_grid = sum(simulated_time(r) for r in all_ref)
+    w_grid = sum(num(r["wall_time"]) or 0.0 for r in all_ref)
+    runs = [r for r in rows if r["kind"] != "guideline"]
+    guide = [r for r in rows if r["kind"] == "guideline"]
+    t_opt = sum(simulated_time(r) for r in rows)
+    w_opt = sum(num(r["wall_time"]) or 0.0 for r in rows)
+    be, mo = rep["best_evaluation"], rep["model_optimum"]
+    keys = [k for k, _ in axes]
+
+    def at(values):
+        return [sig(float(values[k]), 3) for k in keys]
+
+    table_rows = [
+        [f"dense map, best in the box ({len(all_ref)} runs)"] + at(best_box) +
+        [sig(num(best_box["cp"]), 4), fx(t_grid, 0), fx(w_grid / 60, 0)],
+    ]
+    if best_all is not best_box:
+        table_rows.append(["dense map, best of all"] + at(best_all) + [sig(num(best_all["cp"]), 4), "", ""])
+    table_rows += [
+        [f"optimizer, best run (case {be['case']}; {len(runs)} runs)"] + at(be["values"]) +
+        [f"{sig(be['objective'], 4)} +- {sig(be['objective_sd'], 1)}", fx(t_opt, 0), fx(w_opt / 60, 0)],
+        ["optimizer, model optimum"] + at(mo["values"]) +
+        [f"{sig(mo['objective'], 4)} +- {sig(mo['objective_sd'], 1)}", "", ""],
+    ]
+    g = rep.get("guideline")
+    if g and g.get("objective") is not None:
+        gv = {k: mo["values"][k] for k in keys}
+        if "circuit.beta" in gv:
+            gv["circuit.beta"] = g["beta"]
+        if "circuit.omega0" in gv:
+            gv["circuit.omega0"] = g["omega0"]
+        table_rows.append(["paper guideline at that beta (1 run)"] + at(gv) +
+                          [sig(g["objective"], 4), "", ""])
+    text = table(["", *keys, "Cp", "time simulated", "run time (min)"], table_rows)
+    offs = []
+    for k, log in axes:
+        values = sorted({num(r[k]) for r in inside})
+        off = grid_index(values, be["values"][k], log) - grid_index(values, num(best_box[k]), log)
+        offs.append(f"{k} {fx(abs(off), 2)}")
+    n_total = len(rows)
+    text += "\n\n" + para(ctx, f"""The best run's Cp is {pct(be['objective'] / num(best_box['cp']) - 1, 1)}
+        against the map's best in the box, and {pct(be['objective'] / num(best_all['cp']) - 1, 1)}
+        against its best of all. Its position is off the map's best by
+        {', '.join(offs)} grid spacings. The study took {n_total} runs, against the map's
+        {len(all_ref)}, and simulated {pct(t_opt / t_grid - 1, 0)} of the map's time
+        ({ratio(w_opt, w_grid)}x its summed run time).""")
+    return text
+
+
+@block("optimize_fig12")
+def _(d, ctx):
+    return optimizer_comparison(d, ctx, "fig12_h002", "fig12_settled_rest_h002.csv",
+                                [("circuit.beta", True), ("circuit.omega0", False)],
+                                {"circuit.beta": (0.1, 30.0), "circuit.omega0": (0.25, 3.0)})
 
 
 @block("sweep_grid_error")

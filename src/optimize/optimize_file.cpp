@@ -51,7 +51,8 @@ bool OptimizeSpec::guideline_applies() const {
 std::string OptimizeSpec::settings_text() const {
   std::string out = fmt::format("base={}\nobjective={}\ngoal={}\nseed={}\nstart={}\ninitial={}\n",
                                 base.string(), objective, maximize ? "max" : "min", seed,
-                                start == Start::Nearest ? "nearest" : "rest", initial_count());
+                                start == Start::Nearest ? "nearest" : start == Start::Rest ? "rest" : "both",
+                                initial_count());
   out += "set=" + set_toml + "\n";
   for (const Dimension& d : dims)
     out += fmt::format("vary={} {} {} {}\n", d.key, d.min, d.max,
@@ -235,7 +236,8 @@ OptimizeSpec parse_optimize(std::string_view text, const std::filesystem::path& 
     const auto s = n->value<std::string>();
     if (s == "nearest") spec.start = Start::Nearest;
     else if (s == "rest") spec.start = Start::Rest;
-    else fail(file, *n, fmt::format("optimize.start = {}: allowed \"nearest\", \"rest\"", node_text(*n)));
+    else if (s == "both") spec.start = Start::Both;
+    else fail(file, *n, fmt::format("optimize.start = {}: allowed \"nearest\", \"rest\", \"both\"", node_text(*n)));
   }
   if (const toml::node* n = opt->get("guideline")) {
     const auto g = n->value<bool>();

@@ -13,7 +13,7 @@
 ///     batch = 2                            # evaluations per round, run in parallel
 ///     jobs = 2                             # local parallel runs (default: batch)
 ///     seed = 1                             # of the random numbers (reproducible)
-///     start = "nearest"                    # "nearest" (default) | "rest"
+///     start = "nearest"                    # "nearest" (default) | "rest" | "both"
 ///     guideline = true                     # also run the paper's inductor guideline
 ///     omega_s = 0.8                        # the guideline's omega_s (default: measured omega)
 ///     [optimize.set]                       # as [sweep.set]
@@ -37,7 +37,9 @@
 namespace piezoflag::optimize {
 
 enum class Scale { Linear, Log };
-enum class Start { Nearest, Rest };
+/// Where an evaluation starts: from the nearest settled run; from rest; or both (each
+/// seeded point also run from rest, to see where the two land on different states).
+enum class Start { Nearest, Rest, Both };
 
 /// One searched key.
 struct Dimension {

@@ -41,7 +41,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 struct Evaluation {
   std::size_t index = 0;
   int round = 0;
-  std::string kind;           ///< "initial", "search" or "guideline"
+  /// "initial", "search", "rest" (start = "both": a seeded point's twin from rest) or
+  /// "guideline"
+  std::string kind;
   std::vector<double> values; ///< per searched key
   double ei = kNaN;           ///< expected improvement when proposed (search)
   std::optional<std::size_t> seed_case;
@@ -119,7 +121,7 @@ std::string evaluations_toml(const OptimizeSpec& spec, const std::vector<Evaluat
                     {"out", fs::absolute(evaluations_dir(spec)).lexically_normal().string()},
                     {"jobs", spec.job_count()},
                     {"mode", "list"},
-                    {"seed", spec.start == Start::Nearest ? "neighbour" : "rest"},
+                    {"seed", spec.start == Start::Rest ? "rest" : "neighbour"},
                     {"set", std::move(set)},
                     {"case", std::move(cases)}};
   std::ostringstream os;
@@ -210,7 +212,7 @@ bool branchable(const OptimizeSpec& spec) {
 /// round where there are enough (a second branch from one source waits for the first).
 void choose_sources(const OptimizeSpec& spec, const std::vector<Evaluation>& done,
                     const std::vector<bool>& usable, std::vector<Evaluation>& fresh) {
-  if (spec.start != Start::Nearest || !branchable(spec)) return;
+  if (spec.start == Start::Rest || !branchable(spec)) return;
   std::set<std::size_t> taken;
   for (Evaluation& e : fresh) {
     const std::vector<double> u = unit_of(spec, e);
@@ -382,7 +384,7 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
     std::size_t n_model = 0;
     for (std::size_t i = 0; i < st.evs.size(); ++i)
       if (st.evs[i].kind != "guideline") {
-        ++n_model;
+        n_model += st.evs[i].kind != "rest";
         if (outcomes[i].obs) obs.push_back(*outcomes[i].obs);
       }
     const int round = st.evs.empty() ? 0 : st.evs.back().round + 1;
@@ -465,6 +467,20 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
     const std::size_t kw = dim_index(spec, "circuit.omega0");
     for (Evaluation& e : fresh)
       if (kw < spec.dims.size() && e.values[kw] <= 0) e.seed_case.reset();
+    // start = "both": each point that starts from a settled run is also run from rest.
+    if (spec.start == Start::Both) {
+      std::vector<Evaluation> twins;
+      for (const Evaluation& e : fresh)
+        if (e.seed_case && e.kind != "guideline") {
+          Evaluation t = e;
+          t.kind = "rest";
+          t.seed_case.reset();
+          t.ei = kNaN;
+          t.index = st.evs.size() + fresh.size() + twins.size();
+          twins.push_back(t);
+        }
+      fresh.insert(fresh.end(), twins.begin(), twins.end());
+    }
     for (const Evaluation& e : fresh)
       fmt::print(stderr, "optimize: round {} {} case {}: {}{}\n", round, e.kind, e.index,
                  key_values(spec, e.values),
@@ -530,6 +546,25 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
       cpu += o.results["wall_time"].get<double>();
     failed += o.status == "failed";
   }
+  // start = "both": where a seeded point and its twin from rest landed on different
+  // states (another mode, or objectives further apart than 1% and twice their noise).
+  json hysteresis = json::array();
+  for (std::size_t i = 0; i < st.evs.size(); ++i) {
+    if (st.evs[i].kind != "rest") continue;
+    for (std::size_t j = 0; j < st.evs.size(); ++j) {
+      if (j == i || st.evs[j].kind == "rest" || st.evs[j].values != st.evs[i].values) continue;
+      const Outcome &a = outcomes[j], &b = outcomes[i];
+      if (a.status != "complete" || b.status != "complete") continue;
+      const std::string ma = a.results.value("mode", ""), mb = b.results.value("mode", "");
+      const double gap = std::abs(a.value - b.value);
+      const double allowed = std::max(0.01 * std::max(std::abs(a.value), std::abs(b.value)),
+                                      2 * std::hypot(a.noise, b.noise));
+      hysteresis.push_back({{"case", j}, {"rest_case", i}, {"mode", ma}, {"rest_mode", mb},
+                            {"objective", a.value}, {"rest_objective", b.value},
+                            {"state", ma != mb || gap > allowed ? "different state" : "same state"}});
+    }
+  }
+  if (!hysteresis.empty()) report["hysteresis"] = hysteresis;
   report["runs"] = st.evs.size();
   report["failed_runs"] = failed;
   report["run_seconds"] = cpu;
@@ -558,8 +593,8 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
   std::string csv = "case,round,kind";
   for (const Dimension& d : spec.dims)
     csv += "," + sweep::csv_field(d.key);
-  csv += ",status,objective,objective_sd,settling,settle_state,seeded_from,t_reached,wall_time,"
-         "model_mean,model_sd\n";
+  csv += ",status,objective,objective_sd,settling,settle_state,seeded_from,seeded_at,t_reached,"
+         "wall_time,model_mean,model_sd\n";
   auto num = [](const json& r, const char* k) {
     return r.contains(k) && r[k].is_number() ? fmt::format("{}", r[k].get<double>()) : std::string();
   };
@@ -573,11 +608,12 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
     for (double v : e.values)
       csv += fmt::format(",{}", v);
     const GpPrediction p = gp.predict(unit_of(spec, e));
-    csv += fmt::format(",{},{},{},{},{},{},{},{},{},{}\n", o.status,
+    csv += fmt::format(",{},{},{},{},{},{},{},{},{},{},{}\n", o.status,
                        std::isfinite(o.value) ? fmt::format("{}", o.value) : "",
                        std::isfinite(o.noise) ? fmt::format("{}", o.noise) : "",
                        text(o.results, "settling"), text(o.results, "settle_state"),
-                       text(o.results, "seeded_from"), num(o.results, "t_reached"),
+                       text(o.results, "seeded_from"), num(o.results, "seeded_at"),
+                       num(o.results, "t_reached"),
                        num(o.results, "wall_time"), sign * p.mean, p.sd);
   }
   output::write_text_atomically(spec.out / "optimize.csv", csv);
@@ -613,6 +649,13 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
              key_values(spec, st.evs[bc].values), spec.objective, outcomes[bc].value,
              outcomes[bc].noise, outcomes[bc].results.value("settling", "no settle test"));
   fmt::print("  expected improvement left: {:.3g}\n", mo.ei_left);
+  for (const json& h : hysteresis)
+    if (h["state"] == "different state")
+      fmt::print("  different state: case {} (from a settled run: {}, {} = {:.4g}) and case {} "
+                 "(from rest: {}, {:.4g}); both are in the model\n",
+                 h["case"].get<std::size_t>(), h["mode"].get<std::string>(), spec.objective,
+                 h["objective"].get<double>(), h["rest_case"].get<std::size_t>(),
+                 h["rest_mode"].get<std::string>(), h["rest_objective"].get<double>());
   if (report.contains("guideline") && report["guideline"].contains("beta")) {
     const json& g = report["guideline"];
     fmt::print("  paper guideline at beta = {:.4g} (omega_s = {:.4g}, {}): omega0 = {:.4g}{} -> {} = {}\n",

@@ -187,6 +187,51 @@ sed 's/"circuit.omega0" = 1.0/"circuit.omega0" = 0.0/' list.toml > list_rc.toml
 "$exe" sweep list_rc.toml --out l_rc 2> lc.log; rc=$?
 check "seed_case across the inductor (RLC -> RC) is exit 2" "[ $rc = 2 ] && grep -q 'inductor' lc.log"
 
+# --- optimize: a new point starts from the nearest settled run; start = "both" runs it
+# from rest too, and the report says whether the two landed on one state
+cat > opt.toml <<TOML
+[optimize]
+base = "$tiny"
+out = "o"
+evaluations = 3
+initial = 2
+batch = 1
+jobs = 2
+seed = 5
+start = "both"
+guideline = false
+[optimize.set]
+"run.until" = "settled"
+"run.t_end" = 0.4
+"circuit.omega0" = 0.5
+[optimize.vary]
+"circuit.beta" = { min = 0.3, max = 3.0, scale = "log" }
+TOML
+"$exe" optimize opt.toml --no-run 2> o1.log; rc=$?
+check "optimize --no-run writes the start and runs nothing" "[ $rc = 0 ] && grep -q 'round 0' o1.log && [ ! -e o/evaluations/case_0000 ]"
+"$exe" sweep o/evaluations.toml 2> o2.log
+# Case 0 as if it had stopped once settled at t = 0.3.
+b0=$(python3 -c "import tomllib; print(tomllib.load(open('o/evaluations.toml','rb'))['sweep']['case'][0]['circuit.beta'])")
+"$exe" run "$tiny" --out z -q --set 'run.until="settled"' --set run.t_end=0.4 --set circuit.omega0=0.5 --set circuit.beta=$b0 --stop-at 0.3 > /dev/null 2>&1
+cp z/checkpoint.h5 o/evaluations/case_0000/checkpoint.h5
+python3 - <<'PY'
+import json
+p = "o/evaluations/case_0000/summary.json"
+s = json.load(open(p))
+s["settle"]["verdict"] = "settled"
+s["settle"]["stopped_early"] = True
+json.dump(s, open(p, "w"))
+PY
+"$exe" optimize opt.toml --no-run 2> o3.log; rc=$?
+check "...the next point starts from the settled case 0, its twin from rest" "[ $rc = 0 ] && python3 -c \"
+import tomllib, sys
+c = tomllib.load(open('o/evaluations.toml', 'rb'))['sweep']['case']
+sys.exit(0 if len(c) == 4 and c[2].get('seed_case') == 0 and 'seed_case' not in c[3] and c[2]['circuit.beta'] == c[3]['circuit.beta'] else 1)\""
+"$exe" optimize opt.toml > o4.out 2> o4.log; rc=$?
+check "...the study completes: 3 points and the twin" "[ $rc = 0 ] && grep -q 'optimum of cp (4 runs' o4.out"
+check "...the seeded point branched from case 0, the twin did not" "[ \"\$(col o/optimize.csv seeded_from 2)\" = case_0000 ] && [ -z \"\$(col o/optimize.csv seeded_from 3)\" ] && [ \"\$(col o/optimize.csv kind 3)\" = rest ]"
+check "...and the report compares the two" "python3 -c \"import json,sys; h=json.load(open('o/optimize.json'))['report']['hysteresis']; sys.exit(0 if h[0]['case'] == 2 and h[0]['rest_case'] == 3 and h[0]['state'] in ('same state', 'different state') else 1)\""
+
 # --- sweep.seed = "both": the same cases from rest too (OUT/rest), side by side
 sed -i 's/seed = "neighbour"/seed = "both"/' seed.toml
 "$exe" sweep seed.toml 2> b1.log; rc=$?
