@@ -1244,7 +1244,18 @@ def map_point(r):
 
 @block("fig12_settled_rest")
 def _(d, ctx):
-    rows = d.rows("fig12_settled_rest_h002.csv")
+    return settled_map_summary(d, ctx, "fig12_settled_rest_h002.csv")
+
+
+@block("fig12_settled_k04")
+def _(d, ctx):
+    return settled_map_summary(d, ctx, "fig12_settled_k04_h002.csv")
+
+
+def settled_map_summary(d, ctx, name):
+    """A settled figure-12 map: how many points settled and when, those that did not, and
+    the best settled point per load."""
+    rows = d.rows(name)
     settled = [r for r in rows if r["settling"] == "settled"]
     unsettled = [r for r in rows if r["settling"] != "settled"]
     stops = sorted(num(r["t_reached"]) for r in settled)
@@ -1331,9 +1342,12 @@ def optimizer_comparison(d, ctx, study, reference, axes, box):
     t_grid = sum(simulated_time(r) for r in all_ref)
     w_grid = sum(num(r["wall_time"]) or 0.0 for r in all_ref)
     runs = [r for r in rows if r["kind"] != "guideline"]
-    guide = [r for r in rows if r["kind"] == "guideline"]
     t_opt = sum(simulated_time(r) for r in rows)
-    w_opt = sum(num(r["wall_time"]) or 0.0 for r in rows)
+    # The map's seconds per simulated time unit price the study's runs too: one grid, one
+    # cost per time unit, and a run continued from its checkpoint records only its last
+    # part's wall time.
+    rate = w_grid / t_grid
+    w_opt = t_opt * rate
     be, mo = rep["best_evaluation"], rep["model_optimum"]
     keys = [k for k, _ in axes]
 
@@ -1361,7 +1375,7 @@ def optimizer_comparison(d, ctx, study, reference, axes, box):
             gv["circuit.omega0"] = g["omega0"]
         table_rows.append(["paper guideline at that beta (1 run)"] + at(gv) +
                           [sig(g["objective"], 4), "", ""])
-    text = table(["", *keys, "Cp", "time simulated", "run time (min)"], table_rows)
+    text = table(["", *keys, "Cp", "time simulated", "CPU (min)"], table_rows)
     offs = []
     for k, log in axes:
         values = sorted({num(r[k]) for r in inside})
@@ -1372,8 +1386,9 @@ def optimizer_comparison(d, ctx, study, reference, axes, box):
         against the map's best in the box, and {pct(be['objective'] / num(best_all['cp']) - 1, 1)}
         against its best of all. Its position is off the map's best by
         {', '.join(offs)} grid spacings. The study took {n_total} runs, against the map's
-        {len(all_ref)}, and simulated {pct(t_opt / t_grid - 1, 0)} of the map's time
-        ({ratio(w_opt, w_grid)}x its summed run time).""")
+        {len(all_ref)}, and simulated {ratio(t_opt, t_grid)}x the map's time. CPU: the
+        map's summed run time, and the study's time at the map's {sig(rate, 2)} s per time
+        unit (one core).""")
     return text
 
 

@@ -908,6 +908,8 @@ max_step = 0
       if (entry.path().extension() != ".toml") continue;
       // Sweep files (examples/sweep_*.toml) are not case files; tests `sweep_unit` load them.
       if (entry.path().filename().string().rfind("sweep_", 0) == 0) continue;
+      // Nor are optimization files (examples/optimize_*.toml; tests `examples` check them).
+      if (entry.path().filename().string().rfind("optimize_", 0) == 0) continue;
       CAPTURE(entry.path().string());
       const Params p = load_case(entry.path().string());
       check_same(parse_case(resolved_toml(p), "config.toml"), p);
