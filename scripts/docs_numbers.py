@@ -1361,7 +1361,7 @@ def optimizer_comparison(d, ctx, study, reference, axes, box):
     if best_all is not best_box:
         table_rows.append(["dense map, best of all"] + at(best_all) + [sig(num(best_all["cp"]), 4), "", ""])
     table_rows += [
-        [f"optimizer, best run (case {be['case']}; {len(runs)} runs)"] + at(be["values"]) +
+        [f"optimizer, best run: case {be['case']} ({len(runs)} runs and the guideline's)"] + at(be["values"]) +
         [f"{sig(be['objective'], 4)} +- {sig(be['objective_sd'], 1)}", fx(t_opt, 0), fx(w_opt / 60, 0)],
         ["optimizer, model optimum"] + at(mo["values"]) +
         [f"{sig(mo['objective'], 4)} +- {sig(mo['objective_sd'], 1)}", "", ""],

@@ -15,7 +15,7 @@ design hollow), the model's optimum (star), the best run (square) and the paper
 guideline's run (diamond, where it lies in the plane). One key: the mean with a band of
 two sd, and the evaluations with their error bars. --reference SWEEP_CSV (a sweep.csv, or
 a committed copy with # comment lines, over the same keys): its points' objective values
-as small grey numbers, for a comparison with a dense map.
+as small dark numbers, for a comparison with a dense map.
 
 Writes FILE (default STUDY_DIR/optimize.png).
 """
@@ -73,7 +73,7 @@ def main(argv=None):
     else:
         plot_line(ax, keys[0], sur, evs, report, spec, objective)
     runs = report.get("runs", len(evs))
-    ax.set_title(f"{objective}: {runs} runs, {report.get('run_seconds', 0):.0f} s of runs")
+    ax.set_title(f"{objective}: {runs} runs" + (" (small numbers: the reference map)" if a.reference else ""))
     fig.tight_layout()
     fig.savefig(out, dpi=130)
     print(out)
@@ -117,8 +117,8 @@ def plot_plane(ax, keys, sur, evs, report, spec, objective, reference):
         for r in read_csv(reference):
             v = number(r.get(objective))
             if math.isfinite(v):
-                ax.annotate(f"{v:.3g}", (number(r[keys[0]]), number(r[keys[1]])), fontsize=5,
-                            color="0.85", ha="center", va="center")
+                ax.annotate(f"{v:.3g}", (number(r[keys[0]]), number(r[keys[1]])), fontsize=5.5,
+                            color="black", alpha=0.6, ha="center", va="center")
     for r in evs:
         if r["kind"] == "guideline":
             continue
