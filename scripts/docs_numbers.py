@@ -1367,7 +1367,12 @@ def optimizer_comparison(d, ctx, study, reference, axes, box):
         [f"{sig(mo['objective'], 4)} +- {sig(mo['objective_sd'], 1)}", "", ""],
     ]
     g = rep.get("guideline")
-    if g and g.get("objective") is not None:
+    if g and g.get("objective") is not None and g.get("rule") == "rectifier":
+        gv = {k: mo["values"][k] for k in keys}
+        gv[g["key"]] = g["load_beta"]
+        table_rows.append([f"standard rectifier rule pi/(2 omega), omega = {sig(g['omega_s'], 3)} (1 run)"] +
+                          at(gv) + [sig(g["objective"], 4), "", ""])
+    elif g and g.get("objective") is not None:
         gv = {k: mo["values"][k] for k in keys}
         if "circuit.beta" in gv:
             gv["circuit.beta"] = g["beta"]
@@ -1397,6 +1402,20 @@ def _(d, ctx):
     return optimizer_comparison(d, ctx, "fig12_h002", "fig12_settled_rest_h002.csv",
                                 [("circuit.beta", True), ("circuit.omega0", False)],
                                 {"circuit.beta": (0.1, 30.0), "circuit.omega0": (0.25, 3.0)})
+
+
+@block("optimize_fig12_k04")
+def _(d, ctx):
+    return optimizer_comparison(d, ctx, "fig12_k04_h002", "fig12_settled_k04_h002.csv",
+                                [("circuit.beta", True), ("circuit.omega0", False)],
+                                {"circuit.beta": (0.1, 30.0), "circuit.omega0": (0.25, 3.0)})
+
+
+@block("optimize_rectifier")
+def _(d, ctx):
+    return optimizer_comparison(d, ctx, "rectifier_h002", "rectifier_load_settled_h002.csv",
+                                [("electrode.0.load_beta", True)],
+                                {"electrode.0.load_beta": (0.3, 10.0)})
 
 
 @block("sweep_grid_error")

@@ -44,8 +44,12 @@ int OptimizeSpec::job_count() const {
 }
 
 bool OptimizeSpec::guideline_applies() const {
-  return std::any_of(dims.begin(), dims.end(),
-                     [](const Dimension& d) { return d.key == "circuit.omega0"; });
+  return std::any_of(dims.begin(), dims.end(), [](const Dimension& d) {
+    const std::string& k = d.key;
+    return k == "circuit.omega0" ||
+           (k.rfind("electrode.", 0) == 0 && k.size() > 10 &&
+            k.compare(k.size() - 10, 10, ".load_beta") == 0);
+  });
 }
 
 std::string OptimizeSpec::settings_text() const {

@@ -82,7 +82,8 @@ struct OptimizeSpec {
   std::size_t initial_count() const;
   std::size_t batch_size() const;
   int job_count() const;
-  /// Whether the guideline (an inductor rule) applies: circuit.omega0 searched.
+  /// Whether a guideline applies: the paper's inductor rule (circuit.omega0 searched) or
+  /// the standard rectifier's load pi/(2 omega) (an electrode's load_beta searched).
   bool guideline_applies() const;
   /// The settings whose change makes earlier evaluations another study's (for resuming).
   std::string settings_text() const;

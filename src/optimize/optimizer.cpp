@@ -249,6 +249,17 @@ std::size_t dim_index(const OptimizeSpec& spec, const std::string& key) {
   return spec.dims.size();
 }
 
+/// The searched key electrode.K.load_beta (a rectifier's DC load), or dims.size().
+std::size_t rectifier_load_index(const OptimizeSpec& spec) {
+  for (std::size_t k = 0; k < spec.dims.size(); ++k) {
+    const std::string& key = spec.dims[k].key;
+    if (key.rfind("electrode.", 0) == 0 && key.size() > 10 &&
+        key.compare(key.size() - 10, 10, ".load_beta") == 0)
+      return k;
+  }
+  return spec.dims.size();
+}
+
 /// The state file: the settings and the evaluations, and at the end the report.
 struct State {
   std::vector<Evaluation> evs;
@@ -445,12 +456,21 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
             }
           }
       }
-      if (std::isfinite(omega_s) && omega_s > 0 && beta > 0) {
+      const std::size_t kr = rectifier_load_index(spec);
+      if (std::isfinite(omega_s) && omega_s > 0 && kw < spec.dims.size() && beta > 0) {
         const analysis::InductorDesign g = analysis::design_inductor(beta, omega_s);
-        if (kw < spec.dims.size()) e.values[kw] = tidy(g.omega0_recommended());
-        e.info = {{"beta", beta}, {"omega_s", omega_s},
+        e.values[kw] = tidy(g.omega0_recommended());
+        e.info = {{"rule", "inductor"}, {"beta", beta}, {"omega_s", omega_s},
                   {"omega_s_source", spec.omega_s ? "given" : "measured"},
                   {"omega0", g.omega0_recommended()}, {"inductor_helps", g.inductor_helps}};
+        fresh.push_back(e);
+      } else if (std::isfinite(omega_s) && omega_s > 0 && kr < spec.dims.size()) {
+        // The standard interface's optimum at the flag's frequency (design --interface
+        // rectifier): R_L C_e = pi / (2 omega); the storage does not enter it.
+        const double load = analysis::rectifier_design(omega_s, 1.0).load_beta_opt;
+        e.values[kr] = tidy(load);
+        e.info = {{"rule", "rectifier"}, {"key", spec.dims[kr].key}, {"load_beta", load},
+                  {"omega_s", omega_s}, {"omega_s_source", spec.omega_s ? "given" : "measured"}};
         fresh.push_back(e);
       }
     }
@@ -656,7 +676,14 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
                  h["case"].get<std::size_t>(), h["mode"].get<std::string>(), spec.objective,
                  h["objective"].get<double>(), h["rest_case"].get<std::size_t>(),
                  h["rest_mode"].get<std::string>(), h["rest_objective"].get<double>());
-  if (report.contains("guideline") && report["guideline"].contains("beta")) {
+  if (report.contains("guideline") && report["guideline"].value("rule", "inductor") == "rectifier" &&
+      report["guideline"].contains("load_beta")) {
+    const json& g = report["guideline"];
+    fmt::print("  standard rectifier rule pi/(2 omega) (omega = {:.4g}, {}): {} = {:.4g} -> {} = {}\n",
+               g["omega_s"].get<double>(), g["omega_s_source"].get<std::string>(),
+               g["key"].get<std::string>(), g["load_beta"].get<double>(), spec.objective,
+               g["objective"].is_number() ? fmt::format("{:.4g}", g["objective"].get<double>()) : "failed");
+  } else if (report.contains("guideline") && report["guideline"].contains("beta")) {
     const json& g = report["guideline"];
     fmt::print("  paper guideline at beta = {:.4g} (omega_s = {:.4g}, {}): omega0 = {:.4g}{} -> {} = {}\n",
                g["beta"].get<double>(), g["omega_s"].get<double>(), g["omega_s_source"].get<std::string>(),
