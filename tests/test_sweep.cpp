@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <random>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -219,6 +220,35 @@ circuit.omega0 = 3.0
     REQUIRE(spec.varied_keys == std::vector<std::string>{"flag.stiffness", "circuit.omega0"});
     CHECK(values_of(spec, 0) == std::vector<std::string>{"0.4", "1", "2.5"});
     CHECK(values_of(spec, 1) == std::vector<std::string>{"0.0", "15.0", "3.0"});
+  }
+
+  TEST_CASE("list mode: seed_case names the case a case starts from") {
+    const SweepSpec spec = parse_sweep(with_base(R"(
+mode = "list"
+seed = "neighbour"
+[[sweep.case]]
+"circuit.beta" = 0.3
+[[sweep.case]]
+"circuit.beta" = 1.0
+seed_case = 0
+[[sweep.case]]
+"circuit.beta" = 3.0
+)"),
+                                       kSweepFile);
+    REQUIRE(spec.cases.size() == 3);
+    CHECK(spec.varied_keys == std::vector<std::string>{"circuit.beta"});
+    CHECK_FALSE(spec.cases[0].seed_case);
+    CHECK(spec.cases[1].seed_case == std::optional<std::size_t>(0));
+    CHECK_FALSE(spec.cases[2].seed_case);
+    const std::string two = "mode = \"list\"\nseed = \"neighbour\"\n[[sweep.case]]\n\"circuit.beta\" = 0.3\n"
+                            "[[sweep.case]]\n\"circuit.beta\" = 1.0\n";
+    check_contains(error_of(with_base(two + "seed_case = 1\n")),
+                   {"sweep.case[1].seed_case = 1", "allowed an earlier case's index, 0 to 0"});
+    check_contains(error_of(with_base(two + "seed_case = -1\n")), {"seed_case = -1"});
+    check_contains(error_of(with_base(two + "seed_case = \"a\"\n")), {"seed_case"});
+    std::string rest = two + "seed_case = 0\n";
+    rest.replace(rest.find("neighbour"), 9, "rest");
+    check_contains(error_of(with_base(rest)), {"seed_case = 0 with seed = \"rest\""});
   }
 
   TEST_CASE("bad sweep files: the message names the key, the value and what is allowed") {
