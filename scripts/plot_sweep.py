@@ -16,13 +16,18 @@ Figures (NAME: file, keys that must be varied):
   cp-beta   fig7_cp_beta.png       circuit.beta: Cp and Cp_1 (and |b_1|) against beta
   cp-ratio  fig10_cp_ratio.png     circuit.omega0: Cp against omega0/omega, and the optimal
                                    ratio against zeta with eq. 4.5
+  dmd       fig11_dmd.png          circuit.omega0: per case the DMD spectrum of the
+                                   curvature (each mode's Cp_j against its frequency, from
+                                   case_NNNN/analysis_dmd.csv), and Cp, Cp_1 and Cp_1 + Cp_2
+                                   against omega0
   contours  fig12_cp_contours.png  circuit.beta, circuit.omega0: Cp contours, optimum
                                    omega0 per beta, the zeta = 1 line; best RLC vs RC
   heave     fig14_heave.png        flag.heave.omega: |y_tip|/A against the forcing
                                    frequency, simulation against the closed form (A4)
 Default: every figure the varied keys allow (only heave when flag.heave.omega is varied:
-a forced-heave sweep has no flow). Varied keys a figure does not use on its
-axes or as its curves (flag.stiffness first) make one panel per value.
+a forced-heave sweep has no flow; dmd only when a case has an analysis_dmd.csv, from
+`piezoflag analyze`). Varied keys a figure does not use on its axes or as its curves
+(flag.stiffness first) make one panel per value (dmd: one row of panels per value).
 
 Marked points (counted in the panel titles, named in the legends):
   not complete      status not "complete": hollow, edge in the point's colour (contours:
@@ -46,7 +51,9 @@ optima. Figure 14 (a forced-heave sweep: map-error takes flow sweeps only) ignor
 
 Writes PNGs (dpi 150) into SWEEP_DIR (or DIR), prints one line per figure; exit 2 with a
 message when sweep.csv, a column or a needed varied key is missing, or when the map-error
-table is missing or does not match the sweep (other varied keys, or other points).
+table is missing or does not match the sweep (other varied keys, or other points). The dmd
+figure skips a case that is not complete or has no (readable) analysis_dmd.csv: a warning
+on stderr naming it, a note in its panel.
 """
 import argparse
 import math
@@ -77,6 +84,7 @@ FIGURES = {
     "omega0": ("fig6_omega0.png", (OMEGA0,)),
     "cp-beta": ("fig7_cp_beta.png", (BETA,)),
     "cp-ratio": ("fig10_cp_ratio.png", (OMEGA0,)),
+    "dmd": ("fig11_dmd.png", (OMEGA0,)),
     "contours": ("fig12_cp_contours.png", (BETA, OMEGA0)),
     "heave": ("fig14_heave.png", (HEAVE,)),
 }
@@ -114,6 +122,10 @@ SYMBOL = {
 def fail(msg):
     print(f"plot_sweep.py: error: {msg}", file=sys.stderr)
     sys.exit(2)
+
+
+def warn(msg):
+    print(f"plot_sweep.py: warning: {msg}", file=sys.stderr)
 
 
 def to_value(v):
@@ -930,6 +942,208 @@ def draw_zeta_panel(ax, optima):
 
 
 # ---------------------------------------------------------------------------------------
+# Figure 11: the DMD spectra of the curvature, and Cp, Cp_1, Cp_1 + Cp_2 against omega0
+# ---------------------------------------------------------------------------------------
+
+# Spectra drawn per panel row (one per case, in the order of omega0); the rest are named
+# in the summary panel's title.
+DMD_PANELS = 6
+DMD_FILE = "analysis_dmd.csv"
+# The two leading oscillating modes' stems, and their curves in the summary panel.
+CP1_COLOUR, CP12_COLOUR, MODE_COLOUR, MEAN_COLOUR = "C3", "C1", "C0", "0.5"
+
+
+def has_dmd_tables(sweep):
+    """True when a case directory holds an analysis_dmd.csv."""
+    return any(os.path.isfile(os.path.join(sweep.data.case_dir(r["case"]), DMD_FILE))
+               for r in sweep.rows)
+
+
+def dmd_modes(sweep, row):
+    """The case's DMD modes from case_NNNN/analysis_dmd.csv: (frequency, cp) arrays of the
+    modes with frequency >= 0 in the analysis's order, or (None, why) where the case is
+    skipped (not complete, no file, a file that cannot be read or lacks a column)."""
+    if not complete(row):
+        return None, f"status {row['status'] or '(none)'}: not complete"
+    path = os.path.join(sweep.data.case_dir(row["case"]), DMD_FILE)
+    if not os.path.isfile(path):
+        return None, f"no {DMD_FILE}"
+    try:
+        table = sweep.data.run(row["case"]).dmd
+    except (OSError, ValueError) as e:
+        return None, f"{DMD_FILE} unreadable: {e}"
+    missing = [c for c in ("frequency", "cp") if c not in table.columns]
+    if missing:
+        return None, f"{DMD_FILE} has no column(s) {', '.join(missing)}"
+    f = table["frequency"].to_numpy(dtype=float)
+    cp = table["cp"].to_numpy(dtype=float)
+    keep = np.isfinite(f) & np.isfinite(cp) & (f >= 0)
+    if not keep.any():
+        return None, f"{DMD_FILE} has no modes"
+    return (f[keep], cp[keep]), ""
+
+
+def leading_cp(freq, cp):
+    """Cp_1 and Cp_1 + Cp_2: the largest Cp_j of the oscillating modes (frequency > 0) and
+    the sum of the two largest (Cp_1 alone with one such mode); NaN without one."""
+    osc = np.sort(cp[freq > 0])[::-1]
+    if osc.size == 0:
+        return math.nan, math.nan
+    return float(osc[0]), float(osc[:2].sum())
+
+
+def stems(ax, x, y, colour, marker, size):
+    if len(x):
+        c = ax.stem(x, y, linefmt="-", markerfmt=marker, basefmt=" ")
+        plt.setp(c.stemlines, color=colour, lw=1.2)
+        plt.setp(c.markerline, color=colour, markersize=size)
+
+
+def draw_spectrum(ax, freq, cp, omega0):
+    """Cp_j against frequency: the mean (frequency 0) modes grey, the oscillating ones
+    blue, Cp_1 and Cp_2 in their curves' colours; omega0 dotted (the resonance)."""
+    order = np.argsort(-np.where(freq > 0, cp, -np.inf))
+    n_osc = int((freq > 0).sum())
+    lead = order[:min(2, n_osc)]
+    rest = np.array([i for i in range(len(freq)) if freq[i] > 0 and i not in lead], dtype=int)
+    mean = np.flatnonzero(freq == 0)
+    stems(ax, freq[mean], cp[mean], MEAN_COLOUR, "s", 4)
+    stems(ax, freq[rest], cp[rest], MODE_COLOUR, "o", 4)
+    for i, colour in zip(lead[::-1], (CP12_COLOUR, CP1_COLOUR)[2 - len(lead):]):
+        stems(ax, freq[[i]], cp[[i]], colour, "o", 6)
+    ax.axhline(0.0, color="0.3", lw=0.6)
+    if omega0 > 0:
+        ax.axvline(omega0, color="k", ls=":", lw=1.0)
+    if n_osc == 0:
+        ax.text(0.5, 0.85, "no oscillating mode", ha="center", transform=ax.transAxes,
+                fontsize=7, color="0.3")
+
+
+def skipped_panel(ax, row, why):
+    ax.text(0.5, 0.5, "\n".join(textwrap.wrap(f"case {row['case']}: {why}", 28)) +
+            "\n(skipped)", ha="center", va="center", transform=ax.transAxes, fontsize=8,
+            color="0.3")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for side in ax.spines.values():
+        side.set_linestyle("--")
+        side.set_edgecolor("0.6")
+
+
+def fig_dmd(sweep, out, errs=None):
+    """errs: the total Cp as the other figures draw it (extrapolated, with its band); the
+    DMD's Cp_j are those of analysis_dmd.csv (the finest grid's)."""
+    sweep.need_columns("dmd", "cp")
+    pk = panel_keys(sweep, [OMEGA0])
+    panels = group(sweep.rows, pk)
+    n_spectra = max(min(len(rows), DMD_PANELS) for _, rows in panels)
+    fig, axs = subplots(len(panels), n_spectra + 1, w=3.3, h=2.9)
+    skipped = []
+    for r_i, (vals, rows) in enumerate(panels):
+        rows = sort_by(rows, OMEGA0)
+        beta = sweep.param(rows, BETA)
+        row_axes = axs[r_i]
+        modes = {}  # case -> (frequency, cp), or the text saying why it is skipped
+        for row in rows:
+            got, why = dmd_modes(sweep, row)
+            modes[row["case"]] = why if got is None else got
+            if got is None:
+                skipped.append(row["case"])
+                warn(f"figure 'dmd': case {row['case']} "
+                     f"({plain_label(sweep.varied, [row[k] for k in sweep.varied])}): {why} "
+                     f"in {sweep.data.case_dir(row['case'])}: skipped")
+        shown_rows = rows[:DMD_PANELS]
+        spec_axes = row_axes[:len(shown_rows)]
+        # One frequency and one Cp_j range per row, so the spectra compare.
+        drawn = [modes[r["case"]] for r in shown_rows if not isinstance(modes[r["case"]], str)]
+        f_hi = max([float(f.max()) for f, _ in drawn] +
+                   [r[OMEGA0] for r in shown_rows if np.isfinite(r[OMEGA0])] + [1e-12])
+        c_all = np.concatenate([c for _, c in drawn]) if drawn else np.zeros(1)
+        c_lo, c_hi = min(0.0, float(c_all.min())), max(float(c_all.max()), 1e-12)
+        for ax, row in zip(spec_axes, shown_rows):
+            got = modes[row["case"]]
+            title = f"{key_equals(OMEGA0, row[OMEGA0])}, {key_equals(BETA, float(beta))}"
+            others = [(k, v) for k, v in zip(pk, vals) if k != BETA]
+            if others:
+                title = panel_label(*zip(*others)) + "\n" + title
+            if not settled(row):
+                title += "\n(not settled: a transient's spectrum)"
+            ax.set_title(title, fontsize=8)
+            if isinstance(got, str):
+                skipped_panel(ax, row, got)
+                continue
+            draw_spectrum(ax, *got, row[OMEGA0])
+            ax.set_xlim(-0.04 * f_hi, 1.12 * f_hi)
+            ax.set_ylim(c_lo - 0.05 * (c_hi - c_lo), c_hi + 0.1 * (c_hi - c_lo))
+            ax.set_xlabel(r"frequency $\mathrm{Im}\,\omega_j$ (-)", fontsize=8)
+            ax.set_ylabel(r"$C_{p,j}$ (-)", fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(True, alpha=0.3)
+        for ax in row_axes[len(shown_rows):n_spectra]:
+            ax.set_visible(False)
+        # (b) Cp, Cp_1 and Cp_1 + Cp_2 against omega0.
+        ax = row_axes[-1]
+        x = np.array([r[OMEGA0] for r in rows], dtype=float)
+        lead = [leading_cp(*modes[r["case"]]) if not isinstance(modes[r["case"]], str)
+                else (math.nan, math.nan) for r in rows]
+        cp1 = np.array([a for a, _ in lead], dtype=float)
+        cp12 = np.array([b for _, b in lead], dtype=float)
+        cp, flag = cp_errorbar(ax, x, rows, "k", None, marker="o", errs=errs)
+        draw_rest(ax, x, cp, x, np.array([num(r, "rest_cp") for r in rows]), rows, "k")
+        dmd_curve(ax, x, cp12, rows, CP12_COLOUR, "-.", "^", 6, 1.2, hollow=False)
+        dmd_curve(ax, x, cp1, rows, CP1_COLOUR, "--", "s", 5, 1.2, hollow=False)
+        set_scale(ax, "x", omega0_scale(list(x)), list(x))
+        ax.set_xlabel(r"$\omega_0$ (-)")
+        ax.set_ylabel(r"$C_p$ (-)")
+        ax.grid(True, which="major", alpha=0.3)
+        n_skip = sum(isinstance(modes[r["case"]], str) for r in rows)
+        notes = []
+        if n_skip:
+            notes.append(f"{n_skip} of {len(rows)} cases skipped (not complete, or no "
+                         f"{DMD_FILE}): no DMD")
+        if len(rows) > DMD_PANELS:
+            notes.append(f"spectra: the first {DMD_PANELS} of {len(rows)} cases "
+                         rf"($\omega_0 \leq$ {fmt_value(shown_rows[-1][OMEGA0])})")
+            print(f"  {plain_label(pk, vals)}: spectra of the first {DMD_PANELS} of "
+                  f"{len(rows)} cases drawn")
+        ax.set_title((panel_label(pk, vals) or "all cases") + r": against $\omega_0$" +
+                     not_complete_note(rows, flagged=flag) +
+                     ("\n" + "\n".join(textwrap.fill(n, 50, break_on_hyphens=False)
+                                       for n in notes) if notes else ""), fontsize=8)
+        print(f"  {plain_label(pk, vals)}: omega0: Cp, Cp_1, Cp_1+Cp_2: " +
+              "; ".join(f"{fmt_value(r[OMEGA0])}: {c:.6g}, {a:.6g}, {b:.6g}"
+                        for r, c, a, b in zip(rows, cp, cp1, cp12)))
+        if r_i > 0:
+            continue
+        # One legend, by the first row's summary panel: the marks of every case.
+        handles = [Line2D([], [], color="k", marker="o",
+                          label=r"$C_p$ (whole signal)" if errs is None else
+                          r"$C_p$ extrapolated (map-error)"),
+                   Line2D([], [], color=CP1_COLOUR, marker="s", ls="--",
+                          label=r"$C_{p,1}$: the largest oscillating mode" + "\n"
+                                "(its stem red in the spectra)"),
+                   Line2D([], [], color=CP12_COLOUR, marker="^", ls="-.",
+                          label=r"$C_{p,1} + C_{p,2}$ (the second one's stem" + "\n"
+                                "orange)"),
+                   Line2D([], [], color=MODE_COLOUR, marker="o", ls="-",
+                          label="spectra: a mode's $C_{p,j}$"),
+                   Line2D([], [], color=MEAN_COLOUR, marker="s", ls="-",
+                          label="spectra: frequency 0 (mean)"),
+                   Line2D([], [], color="k", ls=":",
+                          label=r"spectra: $\omega_0$ (the resonance)")]
+        if any(not complete(r) for r in sweep.rows):
+            handles.append(Line2D([], [], ls="none", marker="o", markerfacecolor="none",
+                                  color="0.3", markersize=7, label="not complete (hollow)"))
+        handles += mark_handles(sweep.rows, flagged_rows(sweep.rows, errs, ("cp",)),
+                                bars=errs is not None)
+        outside_legend(ax, handles, [h.get_label() for h in handles])
+    if skipped:
+        print(f"  no DMD (skipped): case(s) {', '.join(str(c) for c in skipped)}")
+    return finish(fig, sweep, "DMD of the curvature: each mode's share of $C_p$ "
+                  "(paper fig. 11)", "dmd", out, FIXED_FLOW)
+
+
+# ---------------------------------------------------------------------------------------
 # Figure 12: Cp contours in (beta, omega0)
 # ---------------------------------------------------------------------------------------
 
@@ -1178,7 +1392,8 @@ def fig_heave(sweep, out, errs=None):
 
 
 DRAW = {"modes": fig_modes, "omega0": fig_omega0, "cp-beta": fig_cp_beta,
-        "cp-ratio": fig_cp_ratio, "contours": fig_contours, "heave": fig_heave}
+        "cp-ratio": fig_cp_ratio, "dmd": fig_dmd, "contours": fig_contours,
+        "heave": fig_heave}
 
 
 def main(argv=None):
@@ -1206,7 +1421,10 @@ def main(argv=None):
     else:
         # A forced-heave sweep (flag.heave.omega varied) has no flow: only figure 14 fits
         # it, whatever else it varies (the others can still be asked for by name).
-        names = ["heave"] if HEAVE in sweep.varied else allowed
+        # The DMD figure needs `piezoflag analyze`'s analysis_dmd.csv: by default only
+        # when a case has one.
+        names = ["heave"] if HEAVE in sweep.varied else [
+            n for n in allowed if n != "dmd" or has_dmd_tables(sweep)]
         if not names:
             fail(f"no figure fits this sweep: it varies {', '.join(sweep.varied) or 'nothing'}; "
                  "the figures need " + "; ".join(f"{n}: {', '.join(k)}"

@@ -9,7 +9,10 @@
 # message naming what is missing; (e) a hand-made sweep.csv with `settling` and
 # `hysteresis` (seed = "both") and its map_error.csv: the not settled and the other-state
 # cases marked (read off the drawn artists), --errors drawing the extrapolated values with
-# their bands, and exit 2 for a missing or mismatched table. About 45 s on 2 cores.
+# their bands, and exit 2 for a missing or mismatched table; (f) figure 11 of a synthetic
+# omega0 sweep with analysis_dmd.csv files: the modes' stems, Cp_1 and Cp_1 + Cp_2 as
+# written, a case without the file named on stderr and noted, the figure drawn all the
+# same. About 55 s on 2 cores.
 # Usage: plot_sweep.sh PIEZOFLAG EXAMPLES_DIR SCRIPT (exit 77 = skipped: no matplotlib).
 set -u
 exe=$1
@@ -114,7 +117,7 @@ rc=$?
 pngs=$(cd syn && ls *.png 2>/dev/null | tr '\n' ' ')
 want="fig10_cp_ratio.png fig12_cp_contours.png fig5_modes.png fig6_omega0.png fig7_cp_beta.png "
 if [ $rc -eq 0 ] && [ "$pngs" = "$want" ]; then
-  pass "synthetic sweep: exit 0, figures 5, 6, 7, 10, 12 (no 14: heave not varied)"
+  pass "synthetic sweep: exit 0, figures 5, 6, 7, 10, 12 (no 11: no analysis_dmd.csv; no 14: heave not varied)"
 else
   fail "synthetic sweep: exit $rc, wrote '$pngs'"; cat syn.err
 fi
@@ -547,6 +550,178 @@ expect_exit2 "--errors: a point that is not the sweep's" \
   $py "$script" mk --errors mk/map_error_moved.csv
 expect_exit2 "--errors: a table of another sweep" "does not match the sweep" \
   $py "$script" syn --figure cp-beta --errors mk/map_error_keys.csv
+
+# --- (f) figure 11: a 3-case omega0 sweep with case_NNNN/analysis_dmd.csv written here
+# (known modes, in an order that is not that of Cp_j), one case without the file, one not
+# settled; then 8 cases (the spectra of the first 6 and a note)
+cat >synth_dmd.py <<'EOF'
+# A sweep over omega0 at beta = 1 with case_NNNN/analysis_dmd.csv as `piezoflag analyze`
+# writes it (frequency,growth_rate,amplitude,cp; modes in the analysis's order, the mean
+# at frequency 0), case 1 without one, case 2 not settled; and the values figure 11 should
+# print: Cp, Cp_1 (the largest Cp_j at frequency > 0) and Cp_1 + Cp_2 per omega0.
+# Usage: synth_dmd.py OUT N_CASES
+import csv, math, os, sys
+out, n = sys.argv[1], int(sys.argv[2])
+w0s = [0.0, 1.0, 2.0, 0.25, 0.5, 1.5, 3.0, 5.0][:n]
+missing, unsettled = {1}, {2}
+cols = ["case", "circuit.omega0", "status", "omega", "amplitude", "mean_deflection", "cp",
+        "cp_stderr", "mode", "dmd1_frequency", "dmd1_growth_rate", "dmd1_amplitude",
+        "dmd1_cp", "wall_time", "settling"]
+expected = []
+os.makedirs(out, exist_ok=True)
+with open(os.path.join(out, "sweep.csv"), "w", newline="") as fh:
+    wr = csv.writer(fh, lineterminator="\n")
+    wr.writerow(cols)
+    for i, w0 in enumerate(w0s):
+        w = 0.8 * (1 - 0.1 * math.exp(-((w0 - 0.8) / 0.5) ** 2))
+        cp = 0.01 * (1 + 0.5 * math.exp(-((w0 - 1.2) / 0.8) ** 2))
+        # The analysis's order is not the order of Cp_j: the third harmonic first, then
+        # the mean (the largest Cp_j, but not oscillating), the fundamental, the second
+        # harmonic; one row at a negative frequency (not drawn, not counted).
+        modes = [(3 * w, -1e-4, 0.5, 0.05 * cp), (0.0, 0.0, 3.0, 2.0 * cp),
+                 (w, -2e-4, 2.0, 0.7 * cp), (2 * w, -3e-4, 0.8, 0.2 * cp),
+                 (-w, -2e-4, 0.3, 0.9 * cp)]
+        d = os.path.join(out, f"case_{i:04d}")
+        os.makedirs(d, exist_ok=True)
+        if i == 0:
+            with open(os.path.join(d, "config.toml"), "w") as fc:
+                fc.write('[flag]\nn_segments = 50\nmass_ratio = 1.0\nstiffness = 0.25\n'
+                         '[circuit]\nalpha = 0.9\nbeta = 1.0\nomega0 = 0.0\n'
+                         '[fluid]\nmodel = "navier_stokes"\nre = 200.0\n')
+        if i not in missing:
+            with open(os.path.join(d, "analysis_dmd.csv"), "w", newline="") as fd:
+                wd = csv.writer(fd, lineterminator="\n")
+                wd.writerow(["frequency", "growth_rate", "amplitude", "cp"])
+                wd.writerows(modes)
+            cp1, cp12 = 0.7 * cp, 0.7 * cp + 0.2 * cp
+        else:
+            cp1 = cp12 = math.nan
+        wr.writerow([i, w0, "complete", w, 1.0, 0.01, cp, 0.02 * cp, "symmetric-flutter",
+                     w, -2e-4, 2.0, 0.7 * cp, 10.0,
+                     "not settled" if i in unsettled else "settled"])
+        expected.append((w0, cp, cp1, cp12))
+print("all cases: omega0: Cp, Cp_1, Cp_1+Cp_2: " + "; ".join(
+    f"{w0:g}: {c:.6g}, {a:.6g}, {b:.6g}" for w0, c, a, b in sorted(expected)))
+EOF
+cat >check_dmd.py <<'EOF'
+# Figure 11 read off the drawn artists: the stems are analysis_dmd.csv's modes at
+# frequency >= 0 (Cp_1, the largest oscillating Cp_j, red), omega0 dotted where > 0, the
+# case without the file noted in its panel, the not settled case hollow with a grey edge.
+# Usage: check_dmd.py SCRIPT SWEEP_DIR
+import csv, importlib.util, os, sys
+import numpy as np
+from matplotlib.collections import LineCollection, PathCollection
+from matplotlib.colors import to_rgba
+spec = importlib.util.spec_from_file_location("plot_sweep", sys.argv[1])
+ps = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(ps)
+sweep_dir = sys.argv[2]
+figs = {}
+ps.finish = lambda fig, sweep, title, name, out, fixed: figs.setdefault(name, fig) and name
+bad = 0
+def check(name, ok, detail=""):
+    global bad
+    bad += not ok
+    print(f"  {'ok' if ok else 'FAIL'} {name}" + (f": {detail}" if detail and not ok else ""))
+
+rows = list(csv.DictReader(open(f"{sweep_dir}/sweep.csv")))
+ps.fig_dmd(ps.Sweep(sweep_dir), ".", None)
+axes = [a for a in figs["dmd"].axes if a.get_visible()]
+check("one spectrum panel per case and the panel against omega0", len(axes) == len(rows) + 1,
+      f"{len(axes)} panels")
+for ax, r in zip(axes, rows):
+    w0 = float(r["circuit.omega0"])
+    path = os.path.join(sweep_dir, f"case_{int(r['case']):04d}", "analysis_dmd.csv")
+    dotted = [l for l in ax.lines if l.get_linestyle() == ":" and
+              np.allclose(l.get_xdata(), w0)]
+    if not os.path.isfile(path):
+        text = " ".join(t.get_text() for t in ax.texts)
+        check(f"case {r['case']}: no stems, its panel says 'no analysis_dmd.csv'",
+              "no analysis_dmd.csv" in text and not ax.collections, text)
+        continue
+    modes = [(float(m["frequency"]), float(m["cp"])) for m in csv.DictReader(open(path))]
+    want = sorted((f, c) for f, c in modes if f >= 0)
+    segs = [(s, tuple(c.get_color()[0])) for c in ax.collections
+            if isinstance(c, LineCollection) for s in c.get_segments()]
+    got = sorted((s[1][0], s[1][1]) for s, _ in segs)
+    check(f"case {r['case']}: a stem per mode at frequency >= 0, at its Cp_j",
+          len(got) == len(want) and np.allclose(got, want, rtol=1e-12, atol=0), f"{got} != {want}")
+    cp1 = max(c for f, c in modes if f > 0)
+    red = [s[1][1] for s, colour in segs if np.allclose(colour, to_rgba(ps.CP1_COLOUR))]
+    check(f"case {r['case']}: the red stem is the largest oscillating Cp_j", red == [cp1],
+          f"{red} != {[cp1]}")
+    check(f"case {r['case']}: omega0 = {w0:g} " + ("dotted" if w0 > 0 else "not drawn"),
+          len(dotted) == (1 if w0 > 0 else 0), f"{len(dotted)} dotted lines")
+
+# Against omega0: the not settled case (with its DMD) hollow with a grey edge on all three
+# curves, every other point filled.
+ax = axes[-1]
+grey = sorted(tuple(p) for l in ax.lines if l.get_marker() not in ("None", None, "") and
+              l.get_markerfacecolor() == "none" and
+              np.allclose(to_rgba(l.get_markeredgecolor()), to_rgba(ps.GREY))
+              for p in np.column_stack([l.get_xdata(), l.get_ydata()]))
+grey += sorted(tuple(p) for c in ax.collections if isinstance(c, PathCollection) and
+               len(c.get_offsets()) and np.allclose(c.get_edgecolor()[0], to_rgba(ps.GREY))
+               for p in np.asarray(c.get_offsets()))
+want = []
+for r in rows:
+    path = os.path.join(sweep_dir, f"case_{int(r['case']):04d}", "analysis_dmd.csv")
+    if r["settling"] != "not settled":
+        continue
+    want.append((float(r["circuit.omega0"]), float(r["cp"])))
+    if os.path.isfile(path):
+        osc = sorted((float(m["cp"]) for m in csv.DictReader(open(path))
+                      if float(m["frequency"]) > 0), reverse=True)
+        want += [(float(r["circuit.omega0"]), osc[0]),
+                 (float(r["circuit.omega0"]), osc[0] + osc[1])]
+check(f"against omega0: the not settled case hollow, grey edge, at Cp, Cp_1, Cp_1 + Cp_2",
+      len(grey) == len(want) and np.allclose(sorted(grey), sorted(want), rtol=1e-12),
+      f"{sorted(grey)} != {sorted(want)}")
+sys.exit(1 if bad else 0)
+EOF
+$py synth_dmd.py dm 3 >expected_dmd.txt
+$py "$script" dm --figure dmd >dm.out 2>dm.err
+rc=$?
+if [ $rc -eq 0 ] && [ "$(cd dm && ls *.png | tr '\n' ' ')" = "fig11_dmd.png " ] &&
+  $py check_png.py dm/fig11_dmd.png; then
+  pass "--figure dmd: exit 0, fig11_dmd.png alone, with content"
+else
+  fail "--figure dmd: exit $rc"; cat dm.out dm.err
+fi
+if grep -qF "warning: figure 'dmd': case 1 (circuit.omega0=1): no analysis_dmd.csv in dm/case_0001: skipped" \
+  dm.err && [ "$(grep -c warning dm.err)" -eq 1 ]; then
+  pass "figure 11: the case without analysis_dmd.csv named on stderr (and no other)"
+else
+  fail "figure 11: the missing analysis_dmd.csv not reported"; cat dm.err
+fi
+if diff expected_dmd.txt <(grep 'Cp_1+Cp_2' dm.out | sed 's/^ *//'); then
+  pass "figure 11: Cp, Cp_1 (largest oscillating Cp_j) and Cp_1 + Cp_2 per omega0 as written"
+else
+  fail "figure 11: Cp, Cp_1, Cp_1 + Cp_2 differ from the modes written"
+fi
+if $py check_dmd.py "$script" dm 2>check_dmd.err; then
+  pass "figure 11: stems, omega0 lines, the skipped case's note, the not settled case grey"
+else
+  fail "figure 11: drawn artists"
+fi
+$py "$script" dm --out dm_all >dm_all.out 2>&1
+rc=$?
+if [ $rc -eq 0 ] &&
+  [ "$(cd dm_all && ls *.png | tr '\n' ' ')" = "fig10_cp_ratio.png fig11_dmd.png fig6_omega0.png " ]; then
+  pass "default figures of an omega0 sweep with analysis_dmd.csv: 6, 10 and 11"
+else
+  fail "default figures with analysis_dmd.csv: exit $rc, $(ls dm_all 2>/dev/null | tr '\n' ' ')"
+  cat dm_all.out
+fi
+$py synth_dmd.py dm8 8 >/dev/null
+$py "$script" dm8 --figure dmd >dm8.out 2>dm8.err
+rc=$?
+if [ $rc -eq 0 ] && grep -q 'all cases: spectra of the first 6 of 8 cases drawn' dm8.out &&
+  $py check_png.py dm8/fig11_dmd.png; then
+  pass "figure 11 of 8 cases: the spectra of the first 6, noted; with content"
+else
+  fail "figure 11 of 8 cases: exit $rc"; cat dm8.out dm8.err
+fi
 
 echo "$((checks - fails)) of $checks checks passed"
 [ $fails -eq 0 ]
