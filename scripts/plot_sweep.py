@@ -977,19 +977,30 @@ def dmd_modes(sweep, row):
         return None, f"{DMD_FILE} has no column(s) {', '.join(missing)}"
     f = table["frequency"].to_numpy(dtype=float)
     cp = table["cp"].to_numpy(dtype=float)
+    # The analysis ranks its modes by amplitude (src/analysis/dmd.hpp); without the column,
+    # its order stands for the ranking.
+    amp = (table["amplitude"].to_numpy(dtype=float) if "amplitude" in table.columns
+           else np.arange(len(f), 0, -1, dtype=float))
     keep = np.isfinite(f) & np.isfinite(cp) & (f >= 0)
     if not keep.any():
         return None, f"{DMD_FILE} has no modes"
-    return (f[keep], cp[keep]), ""
+    return (f[keep], cp[keep], amp[keep]), ""
 
 
-def leading_cp(freq, cp):
-    """Cp_1 and Cp_1 + Cp_2: the largest Cp_j of the oscillating modes (frequency > 0) and
-    the sum of the two largest (Cp_1 alone with one such mode); NaN without one."""
-    osc = np.sort(cp[freq > 0])[::-1]
-    if osc.size == 0:
+def leading_modes(freq, amp):
+    """The indices of the two leading oscillating modes (frequency > 0), largest amplitude
+    first: the paper's first two DMD modes, and sweep.csv's dmd1 (the analysis's ranking)."""
+    osc = np.flatnonzero(freq > 0)
+    return osc[np.argsort(-amp[osc], kind="stable")][:2]
+
+
+def leading_cp(freq, cp, amp):
+    """Cp_1 and Cp_1 + Cp_2: the Cp_j of the leading oscillating mode, and the sum over the
+    two leading ones (leading_modes; Cp_1 alone with one such mode); NaN without one."""
+    lead = leading_modes(freq, amp)
+    if lead.size == 0:
         return math.nan, math.nan
-    return float(osc[0]), float(osc[:2].sum())
+    return float(cp[lead[0]]), float(cp[lead].sum())
 
 
 def stems(ax, x, y, colour, marker, size):
@@ -999,12 +1010,12 @@ def stems(ax, x, y, colour, marker, size):
         plt.setp(c.markerline, color=colour, markersize=size)
 
 
-def draw_spectrum(ax, freq, cp, omega0):
+def draw_spectrum(ax, freq, cp, amp, omega0):
     """Cp_j against frequency: the mean (frequency 0) modes grey, the oscillating ones
-    blue, Cp_1 and Cp_2 in their curves' colours; omega0 dotted (the resonance)."""
-    order = np.argsort(-np.where(freq > 0, cp, -np.inf))
+    blue, Cp_1 and Cp_2 (the leading two by amplitude) in their curves' colours; omega0
+    dotted (the resonance)."""
     n_osc = int((freq > 0).sum())
-    lead = order[:min(2, n_osc)]
+    lead = leading_modes(freq, amp)
     rest = np.array([i for i in range(len(freq)) if freq[i] > 0 and i not in lead], dtype=int)
     mean = np.flatnonzero(freq == 0)
     stems(ax, freq[mean], cp[mean], MEAN_COLOUR, "s", 4)
@@ -1056,9 +1067,9 @@ def fig_dmd(sweep, out, errs=None):
         spec_axes = row_axes[:len(shown_rows)]
         # One frequency and one Cp_j range per row, so the spectra compare.
         drawn = [modes[r["case"]] for r in shown_rows if not isinstance(modes[r["case"]], str)]
-        f_hi = max([float(f.max()) for f, _ in drawn] +
+        f_hi = max([float(f.max()) for f, _, _ in drawn] +
                    [r[OMEGA0] for r in shown_rows if np.isfinite(r[OMEGA0])] + [1e-12])
-        c_all = np.concatenate([c for _, c in drawn]) if drawn else np.zeros(1)
+        c_all = np.concatenate([c for _, c, _ in drawn]) if drawn else np.zeros(1)
         c_lo, c_hi = min(0.0, float(c_all.min())), max(float(c_all.max()), 1e-12)
         for ax, row in zip(spec_axes, shown_rows):
             got = modes[row["case"]]
@@ -1120,7 +1131,7 @@ def fig_dmd(sweep, out, errs=None):
                           label=r"$C_p$ (whole signal)" if errs is None else
                           r"$C_p$ extrapolated (map-error)"),
                    Line2D([], [], color=CP1_COLOUR, marker="s", ls="--",
-                          label=r"$C_{p,1}$: the largest oscillating mode" + "\n"
+                          label=r"$C_{p,1}$: the leading oscillating mode" + "\n"
                                 "(its stem red in the spectra)"),
                    Line2D([], [], color=CP12_COLOUR, marker="^", ls="-.",
                           label=r"$C_{p,1} + C_{p,2}$ (the second one's stem" + "\n"

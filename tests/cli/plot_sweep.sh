@@ -558,7 +558,8 @@ cat >synth_dmd.py <<'EOF'
 # A sweep over omega0 at beta = 1 with case_NNNN/analysis_dmd.csv as `piezoflag analyze`
 # writes it (frequency,growth_rate,amplitude,cp; modes in the analysis's order, the mean
 # at frequency 0), case 1 without one, case 2 not settled; and the values figure 11 should
-# print: Cp, Cp_1 (the largest Cp_j at frequency > 0) and Cp_1 + Cp_2 per omega0.
+# print: Cp, Cp_1 (the leading mode at frequency > 0 by amplitude, as the analysis ranks
+# them) and Cp_1 + Cp_2 per omega0.
 # Usage: synth_dmd.py OUT N_CASES
 import csv, math, os, sys
 out, n = sys.argv[1], int(sys.argv[2])
@@ -575,11 +576,14 @@ with open(os.path.join(out, "sweep.csv"), "w", newline="") as fh:
     for i, w0 in enumerate(w0s):
         w = 0.8 * (1 - 0.1 * math.exp(-((w0 - 0.8) / 0.5) ** 2))
         cp = 0.01 * (1 + 0.5 * math.exp(-((w0 - 1.2) / 0.8) ** 2))
-        # The analysis's order is not the order of Cp_j: the third harmonic first, then
-        # the mean (the largest Cp_j, but not oscillating), the fundamental, the second
-        # harmonic; one row at a negative frequency (not drawn, not counted).
-        modes = [(3 * w, -1e-4, 0.5, 0.05 * cp), (0.0, 0.0, 3.0, 2.0 * cp),
-                 (w, -2e-4, 2.0, 0.7 * cp), (2 * w, -3e-4, 0.8, 0.2 * cp),
+        # Written out of the analysis's order (by amplitude) and with the Cp_j in neither
+        # order: the third harmonic first (amplitude 0.5, Cp_j 0.25), the mean (the largest
+        # Cp_j, but not oscillating), the fundamental (2.0, 0.7), the second harmonic (0.8,
+        # 0.1); one row at a negative frequency (not drawn, not counted). The leading two
+        # by amplitude are the fundamental and the second harmonic: 0.7 and 0.8 of Cp
+        # (the largest two Cp_j would give 0.95, the file's first oscillating row 0.25).
+        modes = [(3 * w, -1e-4, 0.5, 0.25 * cp), (0.0, 0.0, 3.0, 2.0 * cp),
+                 (w, -2e-4, 2.0, 0.7 * cp), (2 * w, -3e-4, 0.8, 0.1 * cp),
                  (-w, -2e-4, 0.3, 0.9 * cp)]
         d = os.path.join(out, f"case_{i:04d}")
         os.makedirs(d, exist_ok=True)
@@ -593,7 +597,7 @@ with open(os.path.join(out, "sweep.csv"), "w", newline="") as fh:
                 wd = csv.writer(fd, lineterminator="\n")
                 wd.writerow(["frequency", "growth_rate", "amplitude", "cp"])
                 wd.writerows(modes)
-            cp1, cp12 = 0.7 * cp, 0.7 * cp + 0.2 * cp
+            cp1, cp12 = 0.7 * cp, 0.7 * cp + 0.1 * cp
         else:
             cp1 = cp12 = math.nan
         wr.writerow([i, w0, "complete", w, 1.0, 0.01, cp, 0.02 * cp, "symmetric-flutter",
@@ -605,7 +609,7 @@ print("all cases: omega0: Cp, Cp_1, Cp_1+Cp_2: " + "; ".join(
 EOF
 cat >check_dmd.py <<'EOF'
 # Figure 11 read off the drawn artists: the stems are analysis_dmd.csv's modes at
-# frequency >= 0 (Cp_1, the largest oscillating Cp_j, red), omega0 dotted where > 0, the
+# frequency >= 0 (Cp_1, the leading oscillating mode by amplitude, red), omega0 dotted where > 0, the
 # case without the file noted in its panel, the not settled case hollow with a grey edge.
 # Usage: check_dmd.py SCRIPT SWEEP_DIR
 import csv, importlib.util, os, sys
@@ -639,16 +643,20 @@ for ax, r in zip(axes, rows):
         check(f"case {r['case']}: no stems, its panel says 'no analysis_dmd.csv'",
               "no analysis_dmd.csv" in text and not ax.collections, text)
         continue
-    modes = [(float(m["frequency"]), float(m["cp"])) for m in csv.DictReader(open(path))]
+    table = list(csv.DictReader(open(path)))
+    modes = [(float(m["frequency"]), float(m["cp"])) for m in table]
     want = sorted((f, c) for f, c in modes if f >= 0)
+    # The leading oscillating modes: by amplitude, as the analysis ranks them.
+    by_amp = sorted(((float(m["amplitude"]), float(m["cp"])) for m in table
+                     if float(m["frequency"]) > 0), reverse=True)
     segs = [(s, tuple(c.get_color()[0])) for c in ax.collections
             if isinstance(c, LineCollection) for s in c.get_segments()]
     got = sorted((s[1][0], s[1][1]) for s, _ in segs)
     check(f"case {r['case']}: a stem per mode at frequency >= 0, at its Cp_j",
           len(got) == len(want) and np.allclose(got, want, rtol=1e-12, atol=0), f"{got} != {want}")
-    cp1 = max(c for f, c in modes if f > 0)
+    cp1 = by_amp[0][1]
     red = [s[1][1] for s, colour in segs if np.allclose(colour, to_rgba(ps.CP1_COLOUR))]
-    check(f"case {r['case']}: the red stem is the largest oscillating Cp_j", red == [cp1],
+    check(f"case {r['case']}: the red stem is the leading oscillating mode's Cp_j", red == [cp1],
           f"{red} != {[cp1]}")
     check(f"case {r['case']}: omega0 = {w0:g} " + ("dotted" if w0 > 0 else "not drawn"),
           len(dotted) == (1 if w0 > 0 else 0), f"{len(dotted)} dotted lines")
@@ -670,8 +678,9 @@ for r in rows:
         continue
     want.append((float(r["circuit.omega0"]), float(r["cp"])))
     if os.path.isfile(path):
-        osc = sorted((float(m["cp"]) for m in csv.DictReader(open(path))
-                      if float(m["frequency"]) > 0), reverse=True)
+        osc = [c for _, c in sorted(((float(m["amplitude"]), float(m["cp"]))
+                                     for m in csv.DictReader(open(path))
+                                     if float(m["frequency"]) > 0), reverse=True)]
         want += [(float(r["circuit.omega0"]), osc[0]),
                  (float(r["circuit.omega0"]), osc[0] + osc[1])]
 check(f"against omega0: the not settled case hollow, grey edge, at Cp, Cp_1, Cp_1 + Cp_2",
@@ -695,7 +704,7 @@ else
   fail "figure 11: the missing analysis_dmd.csv not reported"; cat dm.err
 fi
 if diff expected_dmd.txt <(grep 'Cp_1+Cp_2' dm.out | sed 's/^ *//'); then
-  pass "figure 11: Cp, Cp_1 (largest oscillating Cp_j) and Cp_1 + Cp_2 per omega0 as written"
+  pass "figure 11: Cp, Cp_1 (the leading oscillating mode) and Cp_1 + Cp_2 per omega0 as written"
 else
   fail "figure 11: Cp, Cp_1, Cp_1 + Cp_2 differ from the modes written"
 fi
