@@ -1233,8 +1233,12 @@ def fig12_optima_rows(rows):
             out.append([b, "-", "-", "-", "-"])
             continue
         best = max(group, key=lambda r: num(r["cp"]))
-        out.append([b, sig(num(rc[0]["cp"]), 3) if rc else "not settled", best["circuit.omega0"],
-                    sig(num(best["cp"]), 3), ratio(num(best["cp"]), num(rc[0]["cp"])) if rc else "-"])
+        # An RC flag that does not flap harvests next to nothing: a ratio to it says nothing.
+        still = bool(rc) and rc[0]["mode"] in ("straight", "small-deflection")
+        rc_cell = ("not settled" if not rc else
+                   f"{sig(num(rc[0]['cp']), 2)} ({rc[0]['mode']})" if still else sig(num(rc[0]["cp"]), 3))
+        gain = "-" if not rc or still else ratio(num(best["cp"]), num(rc[0]["cp"]))
+        out.append([b, rc_cell, best["circuit.omega0"], sig(num(best["cp"]), 3), gain])
     return out
 
 
@@ -1394,6 +1398,15 @@ def optimizer_comparison(d, ctx, study, reference, axes, box):
         {len(all_ref)}, and simulated {ratio(t_opt, t_grid)}x the map's time. CPU: the
         map's summed run time, and the study's time at the map's {sig(rate, 2)} s per time
         unit (one core).""")
+    rest = [simulated_time(r) for r in rows if not r.get("seeded_from")]
+    seeded = [simulated_time(r) for r in rows if r.get("seeded_from")]
+    n_settled = sum(1 for r in rows if r["settling"] == "settled")
+    if seeded:
+        text += "\n\n" + para(ctx, f"""{len(seeded)} of the {n_total} runs started from the nearest
+            settled run and took {fx(sum(seeded) / len(seeded), 0)} time units each on average
+            to settle after the switch, against {fx(sum(rest) / len(rest), 0)} from rest
+            ({pct(sum(seeded) / len(seeded) / (sum(rest) / len(rest)) - 1, 0)}).
+            {n_settled} of the {n_total} settled by the cap.""")
     return text
 
 
