@@ -1215,6 +1215,56 @@ def _(d, ctx):
     return text
 
 
+@block("map_points_refinement")
+def _(d, ctx):
+    """Figure-12 points refined beyond a map's two grids: the two-grid estimate at the
+    section 4 point's order against the points' own estimate from their finest levels."""
+    lw = {num(r["h"]): r for r in d.rows("long_windows_retracted.csv")}
+    fine3 = sorted(lw)[:3]
+    p = three_level(fine3, [num(lw[h]["cp"]) for h in fine3])["p"]
+    rows = d.rows("map_points_refinement_h002.csv")
+    points = []
+    for r in rows:
+        key = (r["circuit.beta"], r["circuit.omega0"])
+        if key not in points:
+            points.append(key)
+    out = []
+    r12 = 0.02 / 0.0156
+    for b, w in points:
+        lv = {num(r["h"]): r for r in rows if (r["circuit.beta"], r["circuit.omega0"]) == (b, w)}
+        hs = sorted(lv)  # finest first
+        unsettled = [h for h in hs if lv[h]["settling"] != "settled"]
+        for q, col in (("omega", "omega"), ("tip p2p", "tip_p2p"), ("Cp", "cp")):
+            f02, f0156 = num(lv[0.02][col]), num(lv[0.0156][col])
+            two = f0156 + (f0156 - f02) / (r12 ** p - 1)
+            band = 3 * abs(f0156 - f02) / (r12 ** p - 1)
+            est = three_level(hs[:3], [num(lv[h][col]) for h in hs[:3]])
+            # As `converge` says it (src/analysis/convergence.cpp): divergent for |R| at or
+            # above log r21 / log r32 (R = e21/e32, finest first), else oscillatory for
+            # R < 0 and monotone for R > 0; only the last has an order.
+            h1, h2, h3 = hs[:3]
+            limit = math.log(h2 / h1) / math.log(h3 / h2)
+            kind = ("divergent" if abs(est["R"]) >= limit else
+                    "oscillatory" if est["R"] < 0 else "monotone")
+            if unsettled or est["p"] is None or kind != "monotone":
+                note = ("not settled: h = " + ", ".join(fx(h, 4) for h in unsettled) if unsettled
+                        else f"{kind} (R = {fx(est['R'], 2)}) over h = {', '.join(fx(h, 4) for h in hs[:3])}")
+                out.append([f"{b}, {w}", q, sig(two, 5), pct(band / abs(two), 1, False),
+                            sig(num(lv[hs[0]][col]), 5) + " (finest)", "-",
+                            err(two, num(lv[hs[0]][col])) + " (vs finest)", note])
+                continue
+            out.append([f"{b}, {w}", q, sig(two, 5), pct(band / abs(two), 1, False),
+                        sig(est["value"], 5), fx(est["p"], 2), err(two, est["value"]),
+                        f"h = {', '.join(fx(h, 4) for h in hs[:3])}"])
+    text = para(ctx, f"""Three figure-12 points run on finer grids of the same family (`piezoflag
+        converge` with the spacings below; every level until settled). The map's two-grid
+        estimate (h = 0.02 and 0.0156 at the section 4 point's order {fx(p, 2)}, band 3 x) against
+        each point's own estimate from its three finest levels (Celik's observed order):""")
+    text += "\n\n" + table(["beta, omega0", "quantity", "two grids", "band", "finest three",
+                              "order", "two grids: error", "levels / note"], out)
+    return text
+
+
 # ---------------------------------------------------------------------------------------
 # docs/paper-comparison.md: figure 12 with settled points, from rest and from neighbours
 
