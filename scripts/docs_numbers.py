@@ -1481,6 +1481,42 @@ def _(d, ctx):
                                 {"electrode.0.load_beta": (0.3, 10.0)})
 
 
+def leading_dmd(modes):
+    """Cp_1 and Cp_2 of a run's DMD modes (dicts with frequency, amplitude, cp): the two
+    oscillating modes (frequency > 0) of largest amplitude, the analysis's ranking; and
+    the second's frequency. None where there are not two."""
+    osc = sorted((m for m in modes if num(m["frequency"]) > 0), key=lambda m: -num(m["amplitude"]))
+    if len(osc) < 2:
+        return None
+    return num(osc[0]["cp"]), num(osc[1]["cp"]), num(osc[0]["frequency"]), num(osc[1]["frequency"])
+
+
+@block("fig11_dmd")
+def _(d, ctx):
+    cases = d.rows("fig11_cases_h002.csv")
+    modes = d.rows("fig11_modes_h002.csv")
+    out = []
+    for r in cases:
+        lead = leading_dmd([m for m in modes if m["case"] == r["case"]])
+        cp = num(r["cp"])
+        if lead is None or cp is None:
+            out.append([r["circuit.omega0"], sig(cp, 3) if cp else "-", "-", "-", "-", "-", r["settling"]])
+            continue
+        c1, c2, f1, f2 = lead
+        out.append([r["circuit.omega0"], sig(cp, 3), sig(c1, 3), sig(c2, 3), fx(f2 / f1, 2),
+                    f"{fx(c1 / cp, 2)} / {fx((c1 + c2) / cp, 2)}", r["settling"]])
+    text = table(["omega0", "Cp", "Cp_1", "Cp_2", "f_2 / f_1", "Cp_1 / Cp, (Cp_1 + Cp_2) / Cp",
+                  "settling"], out)
+    sec = d.rows("section4_dmd_h002.csv")
+    lead = leading_dmd(sec)
+    cp_sec = num(d.rows("section4_dmd_cp_h002.csv")[0]["cp"])
+    if lead:
+        text += "\n\n" + para(ctx, f"""At the section 4 point (beta = 0.3, RC) on the same grid
+            and with the same snapshots and rank, Cp_1 / Cp = {fx(lead[0] / cp_sec, 3)}
+            (the paper: 0.91).""")
+    return text
+
+
 @block("sweep_grid_error")
 def _(d, ctx):
     x, _, _ = sweeps_grid(d)
