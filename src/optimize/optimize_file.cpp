@@ -29,6 +29,11 @@ double Dimension::unit(double v) const {
   return std::clamp(u, 0.0, 1.0);
 }
 
+bool is_rectifier_load(const std::string& key) {
+  constexpr std::string_view head = "electrode.", tail = ".load_beta";
+  return key.size() > head.size() + tail.size() && key.starts_with(head) && key.ends_with(tail);
+}
+
 std::size_t OptimizeSpec::initial_count() const {
   const std::size_t n = initial > 0 ? initial : 2 * dims.size() + 2;
   return std::min(n, evaluations);
@@ -45,10 +50,7 @@ int OptimizeSpec::job_count() const {
 
 bool OptimizeSpec::guideline_applies() const {
   return std::any_of(dims.begin(), dims.end(), [](const Dimension& d) {
-    const std::string& k = d.key;
-    return k == "circuit.omega0" ||
-           (k.rfind("electrode.", 0) == 0 && k.size() > 10 &&
-            k.compare(k.size() - 10, 10, ".load_beta") == 0);
+    return d.key == "circuit.omega0" || is_rectifier_load(d.key);
   });
 }
 

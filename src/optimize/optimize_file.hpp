@@ -59,6 +59,10 @@ struct SiData {
   double speed = 0;       ///< m/s
 };
 
+/// Whether `key` is an electrode's DC load, electrode.K.load_beta (its guideline is the
+/// standard rectifier's load).
+bool is_rectifier_load(const std::string& key);
+
 struct OptimizeSpec {
   std::filesystem::path file;
   std::string text;

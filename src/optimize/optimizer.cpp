@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <set>
@@ -97,11 +96,13 @@ std::vector<double> unit_of(const OptimizeSpec& spec, const Evaluation& e) {
 fs::path evaluations_file(const OptimizeSpec& spec) { return spec.out / "evaluations.toml"; }
 fs::path evaluations_dir(const OptimizeSpec& spec) { return spec.out / "evaluations"; }
 
-/// Whether the generated sweep adds run.until = "settled": a flow-structure case that
-/// does not choose its run's end itself.
+/// Whether the generated sweep adds run.until = "settled": a flow-structure case whose
+/// [optimize.set] does not choose its run's end itself (the base case's own run.until is
+/// overridden, as converge does).
 bool needs_settled(const OptimizeSpec& spec, const Params& base) {
   if (!(base.has_flag && base.fluid.model == FluidModelKind::NavierStokes)) return false;
-  return spec.set_toml.find("until") == std::string::npos;
+  const toml::table set = *toml::parse(spec.set_toml)["set"].as_table();
+  return !set.contains("run.until") && !set.at_path("run.until");
 }
 
 /// OUT/evaluations.toml: every evaluation as a list-mode sweep.
@@ -131,10 +132,6 @@ std::string evaluations_toml(const OptimizeSpec& spec, const std::vector<Evaluat
      << "# call `piezoflag optimize` again.\n\n"
      << toml::table{{"sweep", std::move(sweep)}} << "\n";
   return os.str();
-}
-
-bool under_mpirun() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK");
 }
 
 /// The settle windows' difference in the objective, for an unsettled run's noise.
@@ -191,13 +188,12 @@ Outcome read_outcome(const OptimizeSpec& spec, const sweep::SweepSpec& sw, const
   return o;
 }
 
-/// Whether a run stopped once settled, so that a branch can start from its state.
+/// Whether evaluation i stopped once settled with its checkpoint there: a branch can
+/// start from its state.
 bool settled_source(const OptimizeSpec& spec, const sweep::SweepSpec& sw, std::size_t i) {
   const fs::path dir = evaluations_dir(spec) / sweep::case_dir_name(i, sw.cases.size());
-  const auto s = output::read_json_object(dir / "summary.json");
-  if (!s || !s->contains("settle") || !(*s)["settle"].is_object()) return false;
-  return (*s)["settle"].value("verdict", "") == "settled" &&
-         (*s)["settle"].value("stopped_early", false) && fs::exists(dir / "checkpoint.h5");
+  return sweep::stopped_settled(output::read_json_object(dir / "summary.json")) &&
+         fs::exists(dir / "checkpoint.h5");
 }
 
 /// Whether every searched key is one a branch may change.
@@ -251,12 +247,8 @@ std::size_t dim_index(const OptimizeSpec& spec, const std::string& key) {
 
 /// The searched key electrode.K.load_beta (a rectifier's DC load), or dims.size().
 std::size_t rectifier_load_index(const OptimizeSpec& spec) {
-  for (std::size_t k = 0; k < spec.dims.size(); ++k) {
-    const std::string& key = spec.dims[k].key;
-    if (key.rfind("electrode.", 0) == 0 && key.size() > 10 &&
-        key.compare(key.size() - 10, 10, ".load_beta") == 0)
-      return k;
-  }
+  for (std::size_t k = 0; k < spec.dims.size(); ++k)
+    if (is_rectifier_load(spec.dims[k].key)) return k;
   return spec.dims.size();
 }
 
@@ -304,7 +296,7 @@ int optimize_command(const fs::path& file, const OptimizeOptions& opt) {
   OptimizeSpec spec = load_optimize(file);
   if (!opt.out.empty()) spec.out = opt.out;
   if (opt.jobs > 0) spec.jobs = opt.jobs;
-  if (under_mpirun() && !opt.no_run)
+  if (sweep::launched_by_mpirun() && !opt.no_run)
     throw InputError("optimize proposes each round from the last one's results, so it does not "
                      "run under mpirun itself: run `piezoflag optimize FILE --no-run` to write a "
                      "round, `mpirun ... piezoflag sweep OUT/evaluations.toml` to run it, and "

@@ -51,14 +51,6 @@ using nlohmann::json;
 
 // ---------------------------------------------------------------- MPI
 
-/// mpirun (OpenMPI), mpiexec.hydra (MPICH) and PMIx launchers set these. Without them the
-/// sweep does not call MPI_Init: a singleton init would start a daemon for nothing.
-bool launched_by_mpirun() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
-    if (std::getenv(v)) return true;
-  return false;
-}
-
 /// MPI for the length of one sweep: rank, size, ranks on this node, gather, broadcast.
 /// Outside mpirun it is one rank and calls no MPI function.
 class MpiSession {
@@ -287,39 +279,42 @@ SweepSpec rest_twin(const SweepSpec& spec) {
   return rest;
 }
 
-/// Whether a run of case `from` can be branched into case `to`: they differ in exactly one
-/// varied key, one a branch may change (keys_a_branch_may_change), and both have the
-/// inductor or neither (its current carries over).
-bool can_branch(const SweepSpec& spec, const std::vector<Params>& params, std::size_t from,
-                std::size_t to) {
+/// What keeps a run of case `from` from being branched into case `to`: a varied key they
+/// differ in that a branch may not change (keys_a_branch_may_change), or the inductor added
+/// or removed (its current carries over); empty when nothing does. `differing` gets the
+/// number of varied keys they differ in.
+std::string branch_blocker(const SweepSpec& spec, const std::vector<Params>& params,
+                           std::size_t from, std::size_t to, int& differing) {
   const auto& allowed = keys_a_branch_may_change();
-  int differing = 0;
+  differing = 0;
   for (std::size_t k = 0; k < spec.varied_keys.size(); ++k) {
     if (spec.cases[from].varied[k].value == spec.cases[to].varied[k].value) continue;
     if (std::find(allowed.begin(), allowed.end(), spec.varied_keys[k]) == allowed.end())
-      return false;
+      return fmt::format("the cases differ in {}, which a branch cannot change (allowed: {})",
+                         spec.varied_keys[k], fmt::join(allowed, ", "));
     ++differing;
   }
-  return differing == 1 &&
-         (params[from].circuit.omega0 > 0) == (params[to].circuit.omega0 > 0);
+  if ((params[from].circuit.omega0 > 0) != (params[to].circuit.omega0 > 0))
+    return "one case has the inductor (circuit.omega0 > 0) and the other not";
+  return {};
 }
 
-/// A list case's seed_case: a branch may change every key the two cases differ in, and
-/// neither adds nor removes the inductor; InputError naming both cases otherwise.
+/// Whether case `from` is case `to`'s neighbour for sweep.seed: one varied key apart, and
+/// nothing keeps the branch (branch_blocker).
+bool can_branch(const SweepSpec& spec, const std::vector<Params>& params, std::size_t from,
+                std::size_t to) {
+  int differing = 0;
+  return branch_blocker(spec, params, from, to, differing).empty() && differing == 1;
+}
+
+/// A list case's seed_case: InputError naming both cases where branch_blocker objects.
 void check_explicit_seed(const SweepSpec& spec, const std::vector<Params>& params, std::size_t from,
                          std::size_t to) {
-  const auto& allowed = keys_a_branch_may_change();
-  for (std::size_t k = 0; k < spec.varied_keys.size(); ++k)
-    if (spec.cases[from].varied[k].value != spec.cases[to].varied[k].value &&
-        std::find(allowed.begin(), allowed.end(), spec.varied_keys[k]) == allowed.end())
-      throw InputError(fmt::format(
-          "sweep file {}: sweep.case[{}].seed_case = {}: the cases differ in {}, which a branch "
-          "cannot change (allowed: {})",
-          spec.file.string(), to, from, spec.varied_keys[k], fmt::join(allowed, ", ")));
-  if ((params[from].circuit.omega0 > 0) != (params[to].circuit.omega0 > 0))
-    throw InputError(fmt::format("sweep file {}: sweep.case[{}].seed_case = {}: one case has the "
-                                 "inductor (circuit.omega0 > 0) and the other not",
-                                 spec.file.string(), to, from));
+  int differing = 0;
+  const std::string why = branch_blocker(spec, params, from, to, differing);
+  if (!why.empty())
+    throw InputError(fmt::format("sweep file {}: sweep.case[{}].seed_case = {}: {}",
+                                 spec.file.string(), to, from, why));
 }
 
 /// sweep.seed: each case's neighbour, the nearest earlier case it can branch from (the
@@ -407,15 +402,6 @@ void write_case_mark(const Pool& pool, std::size_t i, const std::string& status)
   if (pool.continuations) mark["continuation"] = (*pool.continuations)[i];
   if (pool.t_ends) mark["t_end"] = (*pool.t_ends)[i];
   output::write_json_atomically(case_dir(spec, i) / "sweep_case.json", mark);
-}
-
-/// Whether a run's summary.json says it stopped once settled, before its cap (its last
-/// checkpoint then holds the settled state).
-bool stopped_settled(const std::optional<json>& summary) {
-  if (!summary) return false;
-  const auto settle = summary->find("settle");
-  return settle != summary->end() && settle->is_object() &&
-         settle->value("verdict", "") == "settled" && settle->value("stopped_early", false);
 }
 
 /// What a complete case on disk that differs from case i only by its cap (run.t_end,
@@ -1162,6 +1148,19 @@ int sweep_command(const fs::path& file, const SweepOptions& opt) {
                                   sweep_csv(spec, collect_records(spec, hashes), &rest));
   }
   return rc == 1 || rc_rest == 1 ? 1 : rc == 3 || rc_rest == 3 ? 3 : 0;
+}
+
+bool launched_by_mpirun() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+bool stopped_settled(const std::optional<json>& summary) {
+  if (!summary) return false;
+  const auto settle = summary->find("settle");
+  return settle != summary->end() && settle->is_object() &&
+         settle->value("verdict", "") == "settled" && settle->value("stopped_early", false);
 }
 
 } // namespace piezoflag::sweep

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,16 @@ std::string sweep_csv(const SweepSpec& spec, const std::vector<CaseRecord>& reco
 /// running / interrupted / pending) and none failed, 1 some failed (crashed or killed);
 /// throws InputError (exit 2) on a bad sweep file or selection, before anything is written.
 int sweep_command(const std::filesystem::path& file, const SweepOptions& opt);
+
+/// Whether an MPI launcher started this process: mpirun (OpenMPI), mpiexec.hydra (MPICH)
+/// and PMIx launchers set OMPI_COMM_WORLD_SIZE, PMI_SIZE or PMIX_RANK. Without them the
+/// sweep does not call MPI_Init: a singleton init would start a daemon for nothing.
+bool launched_by_mpirun();
+
+/// Whether a run's summary.json says it stopped once settled (settle.verdict "settled",
+/// stopped_early), so that its last checkpoint holds the settled state a branch may start
+/// from.
+bool stopped_settled(const std::optional<nlohmann::json>& summary);
 
 /// The cases --case / --shard select of `n` (all of them for neither). Throws InputError
 /// naming the option and the allowed range.
