@@ -23,6 +23,22 @@ double cross_entry(int a, int b) { return a == b ? 0.0 : (a == 0 ? 1.0 : -1.0); 
 constexpr double kBackwardDiff[3] = {-1.0, 1.0, 0.0};
 constexpr double kForwardDiff[3] = {0.0, -1.0, 1.0};
 
+/// The bridge's conduction sign in a mode: +-1 conducting, 0 blocking or a closed switch.
+int conduction(int mode) { return std::abs(mode) == 1 ? mode : 0; }
+
+/// j' of a closed switching loop: omega^2 V - 2 zeta omega j.
+double switch_drive(const BeamCircuit& c, double v, double j) {
+  return c.switch_omega * (c.switch_omega * v - 2.0 * c.switch_zeta * j);
+}
+/// The loop resistor's power, l (2 zeta / omega) j^2.
+double switch_loss_rate(const BeamCircuit& c, double j) {
+  return c.resolved() ? c.length * 2.0 * c.switch_zeta / c.switch_omega * j * j : 0.0;
+}
+/// The loop inductor's energy, l j^2 / (2 omega^2).
+double switch_energy(const BeamCircuit& c, double j) {
+  return c.resolved() ? 0.5 * c.length * j * j / (c.switch_omega * c.switch_omega) : 0.0;
+}
+
 } // namespace
 
 Beam::Beam(const FlagParams& flag, const CircuitParams& circuit, BeamLoad load)
@@ -97,6 +113,25 @@ double Beam::cell_overlap(int i, double s0, double s1) const {
   return o > 1e-12 * ds_ ? o : 0.0;
 }
 
+namespace {
+/// The switching loop of a resolved SSHI or SECE switch, from its on-time t_sw. SSHI: a
+/// series RLC loop across C_e whose current returns to zero after half a damped period,
+/// V -> -gamma V with gamma = exp(-pi zeta / sqrt(1 - zeta^2)), so zeta = a / sqrt(1 + a^2)
+/// with a = -ln(gamma)/pi, omega_d = pi / t_sw. SECE: the flyback's lossless primary,
+/// whose quarter period empties C_e: omega = pi / (2 t_sw).
+void set_switch_loop(BeamCircuit& c, const ElectrodeParams& ep) {
+  constexpr double pi = 3.14159265358979323846;
+  if (ep.load == ElectrodeLoad::Sshi) {
+    const double a = -std::log(ep.inversion) / pi;
+    c.switch_zeta = a / std::sqrt(1.0 + a * a);
+    c.switch_omega = (pi / ep.switching_time) / std::sqrt(1.0 - c.switch_zeta * c.switch_zeta);
+  } else {
+    c.switch_zeta = 0.0;
+    c.switch_omega = pi / (2.0 * ep.switching_time);
+  }
+}
+} // namespace
+
 void Beam::build_circuits() {
   BeamLayout& L = layout_;
   circuits_.clear();
@@ -135,6 +170,7 @@ void Beam::build_circuits() {
       base.gamma = ep.storage;
       base.inv_beta_load = 1.0 / ep.load_beta;
       base.bridge_drop = 2.0 * ep.diode_drop;
+      if (ep.resolved_switch()) set_switch_loop(base, ep);
     }
     std::vector<BeamCircuit::Tap> taps;
     for (int i = 0; i < L.n_curv; ++i) {
@@ -174,7 +210,12 @@ void Beam::build_circuits() {
   for (BeamCircuit& c : circuits_)
     if (c.rectifier) c.vdc = L.vdc + n_rect++;
   L.n_rectifier = n_rect;
-  L.size = L.vdc + n_rect;
+  L.isw = L.vdc + n_rect;
+  int n_switch = 0;
+  for (BeamCircuit& c : circuits_)
+    if (c.switch_omega > 0) c.isw = L.isw + n_switch++;
+  L.n_switch = n_switch;
+  L.size = L.isw + n_switch;
   bridge_mode_.assign(circuits_.size(), 0);
 
   taps_of_.assign(L.n_curv, {});
@@ -232,6 +273,7 @@ void Beam::compute_forces(BeamKinematics& kin, const double* y) const {
     kin.cvolt[c] = bc.segment ? y[bc.volt] : y[bc.q] - bc.alpha_sqrt_k * kin.lambda[bc.taps[0].node];
     kin.cvdc[c] = bc.rectifier ? y[bc.vdc] : 0.0;
     kin.cdiode[c] = bc.rectifier ? diode_current(static_cast<int>(c), kin) : 0.0;
+    kin.cswitch[c] = bc.resolved() ? y[bc.isw] : 0.0;
   }
   for (std::size_t i = 0; i < curv_.size(); ++i) {
     // The moment's piezoelectric part; a fully covered node's share is exactly 1, so the
@@ -280,6 +322,7 @@ void Beam::evaluate(double t, const double* y, BeamKinematics& kin) const {
     kin.cvolt.assign(circuits_.size(), 0.0);
     kin.cvdc.assign(circuits_.size(), 0.0);
     kin.cdiode.assign(circuits_.size(), 0.0);
+    kin.cswitch.assign(circuits_.size(), 0.0);
     kin.moment.assign(curv_.size(), 0.0);
     kin.rate.assign(curv_.size(), 0.0);
     kin.sigma.assign(n_, 0.0);
@@ -336,9 +379,15 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
     if (bc.rectifier) {
       // blocking: no current, Q' = 0; conducting (s = +-1): V = s (V_dc + 2 V_f), and the
       // current -Q' (per length of electrode) charges C_s through the bridge.
+      // A closed resolved switch (m = +-2): the loop's current j drains the charge, the
+      // bridge blocks; j is held at 0 (j' = 0) while the switch is open.
       const int m = bridge_mode_[c];
-      r[bc.q] = m == 0 ? yp[bc.q] : v - m * (y[bc.vdc] + bc.bridge_drop);
-      r[bc.vdc] = bc.gamma * yp[bc.vdc] + y[bc.vdc] * bc.inv_beta_load + m * yp[bc.q];
+      const int s = conduction(m);
+      const double j = bc.resolved() ? y[bc.isw] : 0.0;
+      r[bc.q] = s == 0 ? yp[bc.q] + j : v - s * (y[bc.vdc] + bc.bridge_drop);
+      r[bc.vdc] = bc.gamma * yp[bc.vdc] + y[bc.vdc] * bc.inv_beta_load + s * yp[bc.q];
+      if (bc.resolved())
+        r[bc.isw] = std::abs(m) == 2 ? yp[bc.isw] - switch_drive(bc, v, j) : yp[bc.isw];
     } else {
       r[bc.q] = yp[bc.q] + v * bc.inv_beta + bc.omega0_sq * phi;
     }
@@ -361,7 +410,7 @@ double Beam::segment_mean_curvature_rate(const BeamCircuit& c, const BeamKinemat
 
 double Beam::diode_current(int c, const BeamKinematics& kin) const {
   const BeamCircuit& bc = circuits_[c];
-  const int m = bridge_mode_[c];
+  const int m = conduction(bridge_mode_[c]);
   if (m == 0) return 0.0;
   // From the conducting equations: V_dc' = -(V_dc/beta_L + s alpha_sqrt_k Theta'/l) / (1 + gamma) and
   // -Q' = -(alpha_sqrt_k Theta'/l + s V_dc'), so s (-Q') = (V_dc/beta_L - gamma s alpha_sqrt_k Theta'/l)/(1 + gamma).
@@ -529,12 +578,19 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
   // Circuit: Q' + v/beta + omega0^2 phi, phi' - v, with v = Q - alpha_sqrt_k Lambda(X).
   for (const BeamCircuit& c : circuits_) {
     if (c.rectifier) {
-      const int m = bridge_mode_[&c - circuits_.data()];
+      const int mode = bridge_mode_[&c - circuits_.data()];
+      const int m = conduction(mode);
+      const bool closed = std::abs(mode) == 2;
       Jm.add(c.q, c.q, m == 0 ? cj : 0.0);
       Jm.add(c.q, c.volt, m == 0 ? 0.0 : 1.0);
       Jm.add(c.q, c.vdc, m == 0 ? 0.0 : -double(m));
       Jm.add(c.vdc, c.vdc, cj * c.gamma + c.inv_beta_load);
       Jm.add(c.vdc, c.q, m * cj);
+      if (c.resolved()) {
+        Jm.add(c.q, c.isw, closed ? 1.0 : 0.0);
+        Jm.add(c.isw, c.isw, cj + (closed ? 2.0 * c.switch_zeta * c.switch_omega : 0.0));
+        Jm.add(c.isw, c.volt, closed ? -c.switch_omega * c.switch_omega : 0.0);
+      }
       Jm.add(c.volt, c.volt, 1.0);
       Jm.add(c.volt, c.q, -1.0);
       for (const auto& t : c.taps)
@@ -652,8 +708,9 @@ double Beam::resistor_power(const BeamKinematics& kin) const {
   }
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
-    if (bc.rectifier) // the DC load and the two conducting diodes
-      p += bc.length * (kin.cvdc[c] * kin.cvdc[c] * bc.inv_beta_load + bc.bridge_drop * kin.cdiode[c]);
+    if (bc.rectifier) // the DC load, the two conducting diodes and a closed switch's loop
+      p += bc.length * (kin.cvdc[c] * kin.cvdc[c] * bc.inv_beta_load + bc.bridge_drop * kin.cdiode[c] +
+                        switch_loss_rate(bc, kin.cswitch[c]));
     else
       p += bc.length * kin.cvolt[c] * kin.cvolt[c] * bc.inv_beta;
   }
@@ -669,6 +726,7 @@ std::vector<std::string> Beam::electrode_columns() const {
     if (circuit_.electrodes[e].has_bridge())
       for (const char* n : {"vdc", "pdc", "estore", "pdiode"})
         names.push_back(k + n);
+    if (circuit_.electrodes[e].resolved_switch()) names.push_back(k + "isw");
   }
   return names;
 }
@@ -686,6 +744,7 @@ std::vector<double> Beam::electrode_values(const BeamKinematics& kin, const doub
       v.insert(v.end(), {vdc, bc.length * vdc * vdc * bc.inv_beta_load,
                          0.5 * bc.length * bc.gamma * vdc * vdc,
                          bc.length * bc.bridge_drop * kin.cdiode[c]});
+      if (bc.resolved()) v.push_back(bc.length * kin.cswitch[c]);
     }
   }
   return v;
@@ -700,7 +759,17 @@ void Beam::bridge_roots(const BeamKinematics& kin, double* g) const {
     // A blocking bridge's roots sit a hair (1e-12 of the scale) beyond the threshold, so a
     // bridge that has just stopped conducting, or starts at V = V_dc = 0, is not at a root.
     const double eps = 1e-12 * (1.0 + std::abs(lim));
-    if (bc.sece) {
+    const int m = bridge_mode_[c];
+    if (std::abs(m) == 2) {
+      // A closed switch opens when its current has rung back to zero (SSHI, half a
+      // period) or the electrode is empty (SECE, a quarter period): s j or s V falling
+      // through a hair below zero (both start at or above it).
+      const double jeps = 1e-12 * (1.0 + bc.switch_omega * std::abs(v));
+      const int s = m / 2;
+      g[k++] = bc.sshi ? s * kin.cswitch[c] + jeps : s * v + eps;
+      // SSHI: V reaching the opposite rail -s (V_dc + 2 V_f) while the loop still rings.
+      g[k++] = bc.sshi ? s * v + lim + eps : 1.0;
+    } else if (bc.sece) {
       // The extrema of Theta: with Q held, V' = -alpha sqrt(K*) Theta'/l, and V restarts
       // from 0 at each extraction, so each is a maximum of |V|. The root is the mechanical
       // rate, which the extraction's jump of V and Q leaves alone (a root on V V' would
@@ -721,7 +790,9 @@ std::vector<int> Beam::bridge_root_directions() const {
   std::vector<int> d;
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     if (!circuits_[c].rectifier) continue;
-    if (circuits_[c].sece)
+    if (std::abs(bridge_mode_[c]) == 2)
+      d.insert(d.end(), {-1, -1}); // the closed switch's current (voltage) through 0; the rail
+    else if (circuits_[c].sece)
       d.insert(d.end(), {0, 0}); // Theta at a maximum or a minimum
     else if (bridge_mode_[c] == 0)
       d.insert(d.end(), {+1, -1}); // V rising through V_dc + 2V_f, falling through -(...)
@@ -736,7 +807,9 @@ void Beam::set_bridge_modes(const std::vector<int>& modes) const {
     throw std::invalid_argument(fmt::format("set_bridge_modes: {} modes for {} circuits",
                                             modes.size(), bridge_mode_.size()));
   for (std::size_t c = 0; c < modes.size(); ++c)
-    if (modes[c] < -1 || modes[c] > 1 || (modes[c] != 0 && !circuits_[c].rectifier))
+    if (std::abs(modes[c]) > 2 || (modes[c] != 0 && !circuits_[c].rectifier) ||
+        (std::abs(modes[c]) == 2 && !circuits_[c].resolved()) ||
+        (std::abs(modes[c]) == 1 && circuits_[c].sece))
       throw std::invalid_argument(
           fmt::format("set_bridge_modes: mode {} for circuit {}", modes[c], c));
   bridge_mode_ = modes;
@@ -746,30 +819,61 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
                          std::vector<double>& yp, BeamKinematics& kin, double* dissipated) const {
   int k = 0, switched = 0;
   // The circuits whose voltage jumps here: an SSHI inversion, a SECE extraction.
-  std::vector<char> jump(circuits_.size(), 0);
+  std::vector<char> jump(circuits_.size(), 0), clamp(circuits_.size(), 0);
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
     if (!bc.rectifier) continue;
     const int r0 = roots_found[k], r1 = roots_found[k + 1];
     k += 2;
     int& m = bridge_mode_[c];
-    if (bc.sece) {
+    if (std::abs(m) == 2) {
+      if (r0 == 0 && r1 == 0) continue;
+      const double v = y[bc.volt], lim = y[bc.vdc] + bc.bridge_drop;
+      if (r0 == 0) {
+        // The voltage has rung to the opposite rail before the current ended: the loop's
+        // current commutates into the bridge, which conducts from here (SSHI only).
+        open_switch(c, y, nullptr, true);
+        m = -m / 2;
+      } else {
+        open_switch(c, y, dissipated, bc.sece);
+        m = 0;
+        // The flag's motion can carry V past a rail within the on-time (a fast start):
+        // the bridge then conducts at once, V clamped to it.
+        if (bc.sshi && std::abs(v) > lim) {
+          m = v > 0 ? 1 : -1;
+          clamp[c] = 1;
+        }
+      }
+    } else if (bc.sece) {
       if (r0 == 0) continue;
-      jump[c] = 1;
+      const double v = y[bc.volt];
+      if (!bc.resolved())
+        jump[c] = 1;
+      else if (v != 0.0)
+        m = v > 0 ? 2 : -2; // close the flyback's primary on the electrode
+      else
+        continue;
     } else if (m == 0 && r0 != 0) {
       m = +1;
     } else if (m == 0 && r1 != 0) {
       m = -1;
     } else if (m != 0 && r0 != 0) {
-      m = 0;
-      if (bc.sshi) jump[c] = 1; // the conduction ends at the voltage's extremum
+      // The conduction ends at the voltage's extremum: the inversion starts.
+      if (bc.sshi && bc.resolved())
+        m *= 2;
+      else if (bc.sshi)
+        m = 0, jump[c] = 1;
+      else
+        m = 0;
     } else {
       continue;
     }
     ++switched;
   }
   if (switched == 0) return 0;
-  if (std::find(jump.begin(), jump.end(), 1) != jump.end())
+  for (std::size_t c = 0; c < circuits_.size(); ++c)
+    if (clamp[c]) jump[c] = 2;
+  if (std::find_if(jump.begin(), jump.end(), [](char j) { return j != 0; }) != jump.end())
     jump_voltages(t, jump, y, yp, kin, dissipated);
   // Consistent state in the new modes: the mechanical state and every voltage are
   // continuous; a bridge that starts to conduct has its V pinned to +-(V_dc + 2 V_f) (it
@@ -778,11 +882,16 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
     if (!bc.rectifier) continue;
-    const int m = bridge_mode_[c];
+    const int mode = bridge_mode_[c];
+    const int m = conduction(mode);
     const double vdc = y[bc.vdc];
     const double th = bc.alpha_sqrt_k * segment_mean_curvature_rate(bc, kin);
+    if (bc.resolved()) {
+      if (mode != 2 && mode != -2) y[bc.isw] = 0.0;
+      yp[bc.isw] = std::abs(mode) == 2 ? switch_drive(bc, y[bc.volt], y[bc.isw]) : 0.0;
+    }
     if (m == 0) {
-      yp[bc.q] = 0.0;
+      yp[bc.q] = bc.resolved() ? -y[bc.isw] : 0.0;
       yp[bc.vdc] = -vdc * bc.inv_beta_load / bc.gamma;
     } else {
       const double v = m * (vdc + bc.bridge_drop);
@@ -795,6 +904,21 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
   return switched;
 }
 
+void Beam::open_switch(int c, std::vector<double>& y, double* dissipated,
+                       bool into_storage) const {
+  const BeamCircuit& bc = circuits_[c];
+  const double j = y[bc.isw];
+  const double e_loop = switch_energy(bc, j);
+  if (into_storage) {
+    // SECE: the flyback's secondary moves the primary's energy l j^2 / (2 omega^2) into
+    // C_s; SSHI at the rail: the loop's current goes on through the bridge into C_s.
+    y[bc.vdc] = std::sqrt(y[bc.vdc] * y[bc.vdc] + 2.0 * e_loop / (bc.gamma * bc.length));
+  } else if (dissipated) {
+    *dissipated += e_loop; // the root tolerance's leftover ringing, lost in the loop
+  }
+  y[bc.isw] = 0.0;
+}
+
 void Beam::jump_voltages(double t, const std::vector<char>& jump, std::vector<double>& y,
                          std::vector<double>& yp, BeamKinematics& kin, double* dissipated) const {
   evaluate(t, y.data(), kin);
@@ -804,7 +928,11 @@ void Beam::jump_voltages(double t, const std::vector<char>& jump, std::vector<do
     const BeamCircuit& bc = circuits_[c];
     const double v0 = y[bc.volt];
     double v1 = 0.0;
-    if (bc.sshi) {
+    if (jump[c] == 2) {
+      // Clamped to the rail the bridge conducts on: the excess charge's energy is lost.
+      v1 = bridge_mode_[c] * (y[bc.vdc] + bc.bridge_drop);
+      lost += 0.5 * bc.length * (v0 * v0 - v1 * v1);
+    } else if (bc.sshi) {
       // Through the switch and its inductor for half a ringing period: V -> -gamma V, the
       // rest of the electrode's energy lost in the loop.
       v1 = -bc.inversion * v0;
@@ -932,7 +1060,8 @@ Sample Beam::diagnostics(const BeamKinematics& kin, const double* y) const {
       const BeamCircuit& bc = circuits_[c];
       const double phi = bc.inductor ? y[bc.phi] : 0.0;
       elec += 0.5 * bc.length *
-              (kin.cvolt[c] * kin.cvolt[c] + bc.omega0_sq * phi * phi + bc.gamma * kin.cvdc[c] * kin.cvdc[c]);
+              (kin.cvolt[c] * kin.cvolt[c] + bc.omega0_sq * phi * phi + bc.gamma * kin.cvdc[c] * kin.cvdc[c]) +
+          switch_energy(bc, kin.cswitch[c]);
     }
   out.e_mech = kinetic + bending + gravity;
   out.e_elec = elec;

@@ -61,6 +61,8 @@ struct BeamLayout {
   int volt = 0; ///< first segment-electrode voltage (algebraic)
   int vdc = 0;  ///< first rectifier's storage-capacitor voltage
   int n_rectifier = 0; ///< segment electrodes that feed a diode bridge
+  int isw = 0;         ///< first resolved switching loop's current
+  int n_switch = 0;    ///< SSHI/SECE electrodes with a resolved switching loop
   int size = 0;
   int n_seg = 0, n_curv = 0;
   int n_circ = 0;     ///< circuits (charge unknowns); n_curv for the [circuit] shorthand
@@ -95,6 +97,14 @@ struct BeamCircuit {
   bool sshi = false, sece = false;
   double inversion = 0;
   int vdc = -1;
+  /// A resolved switching loop (switching_time > 0): its current j (per length of
+  /// electrode, index isw) while the switch is closed (modes +-2), with
+  ///     Q' = -j,   j' = omega_sw^2 V - 2 zeta omega_sw j
+  /// (inductance 1/omega_sw^2 and resistance 2 zeta/omega_sw in units of C_e); zeta gives
+  /// the inversion's gamma (0 for SECE's lossless primary).
+  int isw = -1;
+  double switch_omega = 0, switch_zeta = 0;
+  bool resolved() const { return isw >= 0; }
 };
 
 /// Everything derived from (t, y) that residual, Jacobian and diagnostics share.
@@ -108,6 +118,7 @@ struct BeamKinematics {
   std::vector<double> cvolt;             ///< v_c per circuit
   std::vector<double> cvdc;              ///< V_dc per circuit (rectifiers; 0 otherwise)
   std::vector<double> cdiode;            ///< current through the conducting diodes (>= 0 in a valid state)
+  std::vector<double> cswitch;           ///< a resolved switching loop's current j (0 otherwise)
   std::vector<double> rate;              ///< dLambda_i/dt = grad Lambda_i . V (used with damping)
   std::vector<double> moment; ///< M_i = K* Lambda_i - alpha sqrt(K*) v_i + eta dLambda_i/dt
   std::vector<double> sigma;  ///< tension per segment (copied from y)
@@ -213,13 +224,15 @@ public:
 
   // -- diode bridges (rectifier electrodes) -----------------------------------------
   /// Conduction state of bridge circuit c: 0 blocking, +1 / -1 conducting with V = +-(V_dc +
-  /// 2 V_f). Owned by the integrator that drives this beam (it finds the switchings).
+  /// 2 V_f), +2 / -2 a resolved switch closed on a positive / negative voltage (the bridge
+  /// blocking). Owned by the integrator that drives this beam (it finds the switchings).
   int bridge_mode(int c) const { return bridge_mode_[c]; }
   /// Every circuit's conduction state (0 where it has no bridge), and setting them back: a
   /// restart at an earlier state (the coupling's force iteration, a checkpoint) must
   /// restart in the modes of that state, which (y, y') alone do not say.
   const std::vector<int>& bridge_modes() const { return bridge_mode_; }
-  /// Throws std::invalid_argument for a wrong size or a mode outside {-1, 0, 1}.
+  /// Throws std::invalid_argument for a wrong size or a mode outside {-1, 0, 1} (and +-2
+  /// for a resolved switch).
   void set_bridge_modes(const std::vector<int>& modes) const;
   /// Root functions of the switchings, two per rectifier (a blocking bridge: V reaching
   /// +-(V_dc + 2 V_f); a conducting one: its diode current reaching 0, and a constant).
@@ -249,9 +262,14 @@ private:
   /// The overlap of curvature node i's cell with [s0, s1].
   double cell_overlap(int i, double s0, double s1) const;
   void solve_tension(double t, std::vector<double>& y, BeamKinematics& kin) const;
-  /// The SSHI inversions and SECE extractions of the circuits marked in `jump`, at t: V
-  /// and Q set, V_dc raised by a SECE extraction, the tension and the mechanical rates
-  /// made consistent; the inversions' loss (l (V^2 - V'^2) / 2 each) added to *dissipated.
+  /// Open circuit c's closed resolved switch (its current set to 0): the loop's energy
+  /// goes into C_s (into_storage: SECE's flyback, SSHI's loop commutating into the bridge)
+  /// or to *dissipated (SSHI's leftover at its zero current, the root tolerance's).
+  void open_switch(int c, std::vector<double>& y, double* dissipated, bool into_storage) const;
+  /// The SSHI inversions and SECE extractions of the circuits marked in `jump` (1), and
+  /// the clamps of a voltage past its bridge's rail (2), at t: V and Q set, V_dc raised by
+  /// a SECE extraction, the tension and the mechanical rates made consistent; the loss of
+  /// each (l (V^2 - V'^2) / 2) added to *dissipated.
   void jump_voltages(double t, const std::vector<char>& jump, std::vector<double>& y,
                      std::vector<double>& yp, BeamKinematics& kin, double* dissipated) const;
   /// X' = V and V' from the force balance of kin (evaluated at y) into yp.

@@ -196,4 +196,43 @@ TEST_SUITE("rectifier_flow" * piezoflag::testing::validation) {
       CHECK(a == b);
     }
   }
+
+  TEST_CASE("a restart at a checkpoint taken mid-inversion matches the uninterrupted run") {
+    // A resolved SSHI switch (switching_time = 0.2: long, so that a checkpoint falls
+    // inside an inversion) holds the loop's current as a state and its mode (+-2) as the
+    // bridges' do: a restart that lost either would end the inversion at once.
+    const TempDir tmp("switched_flow_mid_inversion");
+    std::vector<std::string> set = {"electrode.0.load=\"sshi\"", "electrode.0.storage=0.5",
+                                    "electrode.0.load_beta=0.3", "electrode.0.inversion=0.7",
+                                    "electrode.0.switching_time=0.2", "run.field_dt=0.2",
+                                    "run.t_end=0.8"};
+    const FsiOutput o = run(set);
+    const auto t = o.series("t"), isw = o.series("e1_isw");
+    // The first inversion that lasts 0.1 (at the start the flag's own motion ends the
+    // tiny first ones early, or carries V past the opposite rail).
+    auto closed_for = [&](std::size_t k, double span) {
+      for (std::size_t i = k; i < t.size() && t[i] < t[k] + span; ++i)
+        if (isw[i] == 0.0) return false;
+      return true;
+    };
+    std::size_t k = 0;
+    while (k < t.size() && !(isw[k] != 0.0 && closed_for(k, 0.1)))
+      ++k;
+    REQUIRE(k < t.size());
+    const double t_closed = t[k];
+    MESSAGE("an inversion from t = " << t_closed);
+    REQUIRE(t_closed + 0.2 < 0.8);
+    // Checkpoints every 0.05: the one the stop takes is the first at or after t_closed,
+    // inside the inversion.
+    set.push_back("coupling.checkpoint_dt=0.05");
+    const Params p = parse_case(kCase, "case.toml", set);
+    CHECK(run_fsi_case(p, tmp.path / "a", false) == 0);
+    CHECK(run_fsi_case(p, tmp.path / "b", false, t_closed) == 3);
+    CHECK(restart_case(tmp.path / "b", false) == 0);
+    const std::string a = read_text(tmp.path / "a" / "timeseries.csv"),
+                      b = read_text(tmp.path / "b" / "timeseries.csv");
+    CHECK(a.find("e1_isw") != std::string::npos);
+    CHECK(a.size() > 1000);
+    CHECK(a == b);
+  }
 }

@@ -119,6 +119,12 @@ kind = "segment"
     CHECK(error_of("load = \"sshi\"\ninversion = -0.1\n").find("inversion") != std::string::npos);
     CHECK(error_of("load = \"sece\"\ndiode_drop = 0.1\n").find("diode_drop") != std::string::npos);
     CHECK(error_of("load = \"sece\"\nomega0 = 2.0\n").find("omega0") != std::string::npos);
+    CHECK(error_of("load = \"rectifier\"\nswitching_time = 0.01\n").find("electrode[0].switching_time") != std::string::npos);
+    CHECK(error_of("load = \"sshi\"\nswitching_time = 1.5\n").find("switching_time") != std::string::npos);
+    CHECK(error_of("load = \"sshi\"\ninversion = 0.0\nswitching_time = 0.01\n").find("electrode[0].inversion") != std::string::npos);
+    CHECK(error_of("load = \"sece\"\nswitching_time = 0.01\n").empty());
+    // The interfaces need IDA's roots: the fixed-step scheme is refused, naming the key.
+    CHECK(error_of("load = \"sshi\"\n[solver]\nmethod = \"fixed_step\"\n").find("solver.method") != std::string::npos);
     const std::string cont = error_of("load = \"sshi\"\n");
     CHECK(cont.empty());
     std::string c2 = base;
@@ -136,8 +142,12 @@ kind = "segment"
     // switchings of each kind. The inversion's loss goes into w_r; the extraction moves
     // energy from the electrode into C_s within e_elec. rtol 1e-8: the integrator's
     // defect is ~rtol^(2/3) = 5e-6 (bound 2e-5, as the bridge's).
+    for (double t_sw : {0.0, 0.01})
     for (ElectrodeLoad load : {ElectrodeLoad::Sshi, ElectrodeLoad::Sece}) {
+      // A resolved switch (t_sw > 0) keeps its loop's inductor energy in e_elec and its
+      // resistor's loss in w_r; SECE's flyback moves the primary's energy into C_s.
       Params p = interface_case(load, 20.0, 0.3, 1.0, 0.2, 0.7);
+      p.circuit.electrodes[0].switching_time = t_sw;
       p.run.t_end = 4.0;
       p.solver.rtol = 1e-8;
       p.solver.atol = 1e-14;
@@ -147,8 +157,9 @@ kind = "segment"
       double vdc = 0;
       for (const Sample& s : out.samples)
         vdc = std::max(vdc, s.extra[kVdc]);
-      INFO(to_string(load) << ": events " << out.stats.events << ", defect " << d);
-      CHECK(out.stats.events >= 2 * 4.0 * 20.0 / (2 * kPi) - 2); // two extrema a period
+      INFO(to_string(load) << " t_sw " << t_sw << ": events " << out.stats.events << ", defect " << d);
+      // two extrema a period (a resolved switch: its closing and its opening)
+      CHECK(out.stats.events >= (t_sw > 0 ? 2 : 1) * (2 * 4.0 * 20.0 / (2 * kPi) - 2));
       CHECK(vdc > 0.0);
       CHECK(d < 2e-5);
       CHECK(validation::max_constraint_error(out) < p.solver.rtol);
@@ -255,6 +266,63 @@ TEST_SUITE("sshi_sece_charge_up" * piezoflag::testing::slow) {
       CHECK(validation::energy_defect(out) < 5 * std::pow(p.solver.rtol, 2.0 / 3.0));
       const double vdc_theory = std::sqrt(theory_power(p) * opt);
       CHECK(std::abs(out.samples.back().extra[kVdc] / vdc_theory - 1) < 0.25);
+    }
+  }
+}
+
+TEST_SUITE("sshi_sece_validation" * piezoflag::testing::validation) {
+  TEST_CASE("resolved switching converges to the instantaneous jump as the on-time goes to 0") {
+    // The weak-coupling scene of the closed-form test at each interface's optimum load,
+    // from the harmonic start to t = 20 (32 switchings): the energy delivered into C_s
+    // and R_L against the instantaneous jump's, for on-times T/20 to T/320. eta = 1e-3
+    // damps the discrete beam's top modes (period ~T/400 at N = 30), which an
+    // instantaneous jump rings and a resolved one does not: with the scene's 1e-4 they
+    // ring on, and the differences stop shrinking at ~4e-4 (measured at T/2560).
+    // Measured: SSHI (gamma = 0.8) -3.2%, -0.95%, -0.30%, -0.10%, -0.037%: order 1.8 to
+    // 1.5 (tolerance: each step's order in [1.2, 2.2], 0.1% at T/320). SECE: -5.7% at
+    // T/20, then two terms of opposite sign (+0.005%, +0.36%, +0.19%, +0.023%): no
+    // clean order; the bound is 0.5% from T/80 on, shrinking from T/80 to T/320.
+    const double w = 10.0, T = 2 * kPi / w;
+    const std::vector<double> fractions = {1.0 / 20, 1.0 / 40, 1.0 / 80, 1.0 / 160, 1.0 / 320};
+    for (ElectrodeLoad load : {ElectrodeLoad::Sshi, ElectrodeLoad::Sece}) {
+      const double gamma = load == ElectrodeLoad::Sshi ? 0.8 : -1.0;
+      const double opt = optimum_load_beta(w, gamma);
+      auto delivered = [&](double t_sw) {
+        Params p = interface_case(load, w, 0.02, 10.0, opt, 0.8);
+        p.circuit.electrodes[0].switching_time = t_sw;
+        p.flag.damping = 1e-3;
+        p.run.t_end = 20.0;
+        const InitialState st = uncoupled_harmonic_start(p);
+        const RunOutput out = simulate(p, &st);
+        REQUIRE(out.status == "complete");
+        CHECK(validation::max_constraint_error(out) < p.solver.rtol);
+        double work = 0;
+        for (std::size_t k = 1; k < out.samples.size(); ++k)
+          work += 0.5 * (out.samples[k].t - out.samples[k - 1].t) *
+                  (out.samples[k].extra[kPdc] + out.samples[k - 1].extra[kPdc]);
+        return out.samples.back().extra[kEstore] + work;
+      };
+      const double ref = delivered(0.0);
+      std::vector<double> diff;
+      for (double f : fractions) {
+        diff.push_back(delivered(f * T) / ref - 1);
+        MESSAGE(to_string(load) << ": on-time T/" << std::lround(1 / f) << ", delivered energy "
+                                << diff.back() * 100 << "% off the instantaneous jump's");
+      }
+      if (load == ElectrodeLoad::Sshi) {
+        for (std::size_t k = 1; k < diff.size(); ++k) {
+          const double order = std::log2(diff[k - 1] / diff[k]);
+          MESSAGE("  observed order T/" << std::lround(1 / fractions[k - 1]) << " -> T/"
+                                        << std::lround(1 / fractions[k]) << ": " << order);
+          CHECK(order > 1.2);
+          CHECK(order < 2.2);
+        }
+        CHECK(std::abs(diff.back()) < 1e-3);
+      } else {
+        for (std::size_t k = 2; k < diff.size(); ++k)
+          CHECK(std::abs(diff[k]) < 5e-3);
+        CHECK(std::abs(diff.back()) < std::abs(diff[2]));
+      }
     }
   }
 }

@@ -131,10 +131,17 @@ struct ElectrodeParams {
   double load_beta = 1.0;   ///< rectifier: R_L C_e U / L (> 0)
   double diode_drop = 0.0;  ///< rectifier, sshi: forward drop V_f of each diode (>= 0)
   double inversion = 0.8;   ///< sshi: V -> -inversion V at each switching, in [0, 1)
+  /// sshi, sece: the switch's on-time (0 = an instantaneous jump). Finite: the switching
+  /// loop's current is a state while the switch is closed: half a ringing period of the
+  /// inversion loop (sshi) or a quarter period of the flyback's primary (sece).
+  double switching_time = 0.0;
   bool has_inductor() const { return load == ElectrodeLoad::Resistor && omega0 > 0.0; }
   bool is_rectifier() const { return load == ElectrodeLoad::Rectifier; }
   /// The bridge, storage capacitor and DC load of rectifier, sshi and sece.
   bool has_bridge() const { return load != ElectrodeLoad::Resistor; }
+  bool is_switched() const { return load == ElectrodeLoad::Sshi || load == ElectrodeLoad::Sece; }
+  /// The switching loop's current is resolved in time (switching_time > 0).
+  bool resolved_switch() const { return is_switched() && switching_time > 0.0; }
 };
 
 /// [circuit] — the continuous piezoelectric patch field and its load; [[electrode]]

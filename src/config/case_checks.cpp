@@ -215,6 +215,19 @@ void check_electrode(const Section& e, const ElectrodeParams& el) {
                      "is an ideal flyback: it has no diode drop)",
                      e.full("diode_drop"), el.diode_drop, e.full("load")),
          e.source("diode_drop"));
+  if (el.switching_time > 0.0 && !el.is_switched())
+    fail(fmt::format("{} = {} is not allowed with {} = \"{}\": allowed 0 (only \"sshi\" and "
+                     "\"sece\" switch)",
+                     e.full("switching_time"), el.switching_time, e.full("load"),
+                     to_string(el.load)),
+         e.source("switching_time"));
+  if (el.resolved_switch() && el.load == ElectrodeLoad::Sshi && !(el.inversion > 0.0))
+    fail(fmt::format("{} = {} is not allowed with {} = {}: allowed 0 < inversion < 1 (a "
+                     "resolved inversion rings through zero current; gamma = 0 is a "
+                     "critically damped loop that never does)",
+                     e.full("inversion"), el.inversion, e.full("switching_time"),
+                     el.switching_time),
+         e.source("inversion"));
 }
 
 void check_electrode_overlap(const Section& root, const Section& e, const CircuitParams&,

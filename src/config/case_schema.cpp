@@ -261,6 +261,11 @@ Table<ElectrodeParams> electrode_table() {
           real("inversion", &E::inversion, from_below(0, 1),
                "sshi: the inversion factor gamma, V -> -gamma V at each switching "
                "(exp(-pi / (2 Q)) for a switching loop of quality factor Q)"),
+          real("switching_time", &E::switching_time, between(0, 1),
+               "sshi, sece: the switch's on-time in units of L / U; 0 = an instantaneous "
+               "jump of the voltage, > 0 = the switching loop's current resolved in time "
+               "(half a ringing period of the inversion loop, a quarter period of the "
+               "flyback's primary)"),
       },
       .check = check_electrode};
 }

@@ -525,7 +525,7 @@ void CoupledSystem::restore(const Checkpoint& c) {
     const std::vector<double>& w = c.at(pre + "works", 3);
     if (f.beam->n_roots() > 0) {
       const std::vector<double>& m =
-          c.whole_numbers(pre + "bridge_modes", f.beam->bridge_modes().size(), -1, 1);
+          c.whole_numbers(pre + "bridge_modes", f.beam->bridge_modes().size(), -2, 2);
       f.beam->set_bridge_modes(std::vector<int>(m.begin(), m.end()));
     }
     f.integ->restart(c.t, c.at(pre + "y", n), c.at(pre + "yp", n), w[0], w[1], w[2],
