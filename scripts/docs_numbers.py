@@ -1557,6 +1557,27 @@ def _(d, ctx):
                   "flow: wall / RC", "residuals / RC", "switchings"], rows)
 
 
+@block("interfaces_flow")
+def _(d, ctx):
+    """The interfaces side by side in the flow (scripts/interface_flow_table.py): each
+    case's delivered power with its sampling error, the power taken from the flag, and the
+    delivered power over the best plain bridge's at the same coupling."""
+    rows = d.rows("interfaces_flow_h002.csv")
+    best_bridge = {}
+    for r in rows:
+        if r["interface"] == "bridge":
+            best_bridge[r["alpha"]] = max(best_bridge.get(r["alpha"], 0.0), float(r["p_load"]))
+    out = []
+    for r in rows:
+        ref = best_bridge.get(r["alpha"])
+        out.append([r["alpha"], r["interface"], r["setting"], r["settling"], fx(float(r["omega"]), 3),
+                    fx(float(r["amplitude_p2p"]), 3), r["mode"],
+                    f"{float(r['p_load']):.4f} ± {float(r['p_load_se']):.1g}", f"{float(r['cp']):.4f}",
+                    fx(float(r["p_load"]) / ref, 2) if ref else "", pct(float(r["defect"]), 1, sign=False)])
+    return table(["alpha", "interface", "load", "settling", "omega", "tip p2p", "mode",
+                  "P delivered ± s.e.", "Cp (taken)", "P / best bridge", "balance defect"], out)
+
+
 @block("fig12_bands_k04")
 def _(d, ctx):
     """The two-grid band of each point of the K* = 0.4 map's best region (map-error), and

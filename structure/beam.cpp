@@ -709,8 +709,8 @@ double Beam::resistor_power(const BeamKinematics& kin) const {
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
     if (bc.rectifier) // the DC load, the two conducting diodes and a closed switch's loop
-      p += bc.length * (kin.cvdc[c] * kin.cvdc[c] * bc.inv_beta_load + bc.bridge_drop * kin.cdiode[c] +
-                        switch_loss_rate(bc, kin.cswitch[c]));
+      p += bc.length * (kin.cvdc[c] * kin.cvdc[c] * bc.inv_beta_load + bc.bridge_drop * kin.cdiode[c]) +
+           switch_loss_rate(bc, kin.cswitch[c]);
     else
       p += bc.length * kin.cvolt[c] * kin.cvolt[c] * bc.inv_beta;
   }

@@ -212,6 +212,8 @@ void IdaIntegrator::advance_to(double t) {
   // The state this call starts from, for a fresh start if IDA gives up on the way.
   const double t_start = t_, w_in_start = w_in_, w_r_start = w_r_, w_d_start = w_d_;
   const std::vector<double> y_start = y_out_, yp_start = state_derivative();
+  // The bridges' modes belong to that state: switchings made on the failed way are undone.
+  const std::vector<int> modes_start = beam_.bridge_modes();
   realtype tret = t_;
   const double target = std::min(t, t_stop_);
   int flag = solve_to(target, tret);
@@ -223,6 +225,7 @@ void IdaIntegrator::advance_to(double t) {
     // history at order 1, a new factorization) is the cheap recovery, tried once.
     const SolverStats before = stats();
     ++recoveries_;
+    beam_.set_bridge_modes(modes_start); // before the restart: it sets the roots' directions
     restart(t_start, y_start, yp_start, w_in_start, w_r_start, w_d_start, before);
     check(IDASetMaxNumSteps(mem_.get(), std::max(1L, p_.max_steps - stats().steps)),
           "IDASetMaxNumSteps");

@@ -146,7 +146,10 @@ kind = "segment"
     for (ElectrodeLoad load : {ElectrodeLoad::Sshi, ElectrodeLoad::Sece}) {
       // A resolved switch (t_sw > 0) keeps its loop's inductor energy in e_elec and its
       // resistor's loss in w_r; SECE's flyback moves the primary's energy into C_s.
+      // On [0.25, 1]: every term per length of electrode carries its length l != 1 (a
+      // resolved loop's loss counted with l^2 broke this by 30% at l = 0.5).
       Params p = interface_case(load, 20.0, 0.3, 1.0, 0.2, 0.7);
+      p.circuit.electrodes[0].span = {0.25, 1.0};
       p.circuit.electrodes[0].switching_time = t_sw;
       p.run.t_end = 4.0;
       p.solver.rtol = 1e-8;
@@ -157,7 +160,7 @@ kind = "segment"
       double vdc = 0;
       for (const Sample& s : out.samples)
         vdc = std::max(vdc, s.extra[kVdc]);
-      INFO(to_string(load) << " t_sw " << t_sw << ": events " << out.stats.events << ", defect " << d);
+      INFO(std::string(to_string(load)) << " t_sw " << t_sw << ": events " << out.stats.events << ", defect " << d);
       // two extrema a period (a resolved switch: its closing and its opening)
       CHECK(out.stats.events >= (t_sw > 0 ? 2 : 1) * (2 * 4.0 * 20.0 / (2 * kPi) - 2));
       CHECK(vdc > 0.0);
@@ -306,7 +309,7 @@ TEST_SUITE("sshi_sece_validation" * piezoflag::testing::validation) {
       std::vector<double> diff;
       for (double f : fractions) {
         diff.push_back(delivered(f * T) / ref - 1);
-        MESSAGE(to_string(load) << ": on-time T/" << std::lround(1 / f) << ", delivered energy "
+        MESSAGE(std::string(to_string(load)) << ": on-time T/" << std::lround(1 / f) << ", delivered energy "
                                 << diff.back() * 100 << "% off the instantaneous jump's");
       }
       if (load == ElectrodeLoad::Sshi) {

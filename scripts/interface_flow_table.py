@@ -1,0 +1,130 @@
+#!/usr/bin/env python3
+"""The flow comparison of the electrode interfaces (docs/circuits.md "Interfaces in the
+flow"): one row per case of the given sweep directories (examples/
+sweep_interfaces_flow_reference.toml, examples/sweep_interfaces_flow_switched.toml), with
+its interface and load, whether it settled, omega, the tip's p2p amplitude, the mode, and
+over the settle test's window (summary.json "settle", else the analysis window):
+
+  cp          the electrical power taken from the flag (the rate of w_r: loads, diodes,
+              switching losses), as summary.json's Cp;
+  p_load      the power delivered to the load: the resistor's (RC, RLC), or the DC load's
+              plus the storage's energy rise (bridge, SSHI, SECE);
+  p_load_se   its sampling error: the standard error of 4 batch means over the window;
+  defect      the energy balance's defect over the harvested energy (summary.json).
+
+    /usr/bin/python3 scripts/interface_flow_table.py runs/sweep_interfaces_flow_reference \
+        runs/sweep_interfaces_flow_switched > docs/data/interfaces_flow_h002.csv
+
+A case directory without summary.json (not run) is left out.
+"""
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+def read_columns(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    head = rows[0]
+    # A row cut short (a run still writing) is left out.
+    data = np.array([[float(x) if x else math.nan for x in r] for r in rows[1:] if len(r) == len(head)])
+    return {h: data[:, k] for k, h in enumerate(head)}
+
+
+def window_of(summary):
+    settle = summary.get("settle") or {}
+    if settle.get("window"):
+        return settle["window"]
+    if settle.get("later", {}).get("window"):
+        return settle["later"]["window"]
+    return summary.get("analysis_window")
+
+
+def rate_over(t, y, t0, t1):
+    """(y(t1) - y(t0)) / (t1 - t0), interpolated on the samples."""
+    return (np.interp(t1, t, y) - np.interp(t0, t, y)) / (t1 - t0)
+
+
+def load_power(ts, bridge, t0, t1):
+    """The mean power into the load over [t0, t1]: the resistor's, or the DC load's plus
+    the storage's energy rise."""
+    t = ts["t"]
+    w = (t >= t0) & (t <= t1)
+    if not bridge:
+        return np.trapz(ts["e1_p"][w], t[w]) / (t[w][-1] - t[w][0])
+    pdc = np.trapz(ts["e1_pdc"][w], t[w]) / (t[w][-1] - t[w][0])
+    return pdc + rate_over(t, ts["e1_estore"], t0, t1)
+
+
+def case_row(case_dir, params):
+    summary = json.loads((case_dir / "summary.json").read_text())
+    if summary.get("status") not in ("complete", "partial"):
+        return None
+    ts = read_columns(case_dir / "timeseries.csv")
+    load = params["electrode.0.load"]
+    bridge = load != "resistor"
+    window = window_of(summary)
+    if not window:
+        print(f"interface_flow_table: {case_dir} has no statistics window: left out", file=sys.stderr)
+        return None
+    t0, t1 = window
+    p = load_power(ts, bridge, t0, t1)
+    edges = np.linspace(t0, t1, 5)
+    batches = [load_power(ts, bridge, a, b) for a, b in zip(edges[:-1], edges[1:])]
+    se = float(np.std(batches, ddof=1) / math.sqrt(len(batches)))
+    cp = rate_over(ts["t"], ts["w_r"], t0, t1)
+    if load == "resistor":
+        setting = (f"beta {float(params['electrode.0.beta']):g}" +
+                   (f", omega0 {float(params['electrode.0.omega0']):g}"
+                    if float(params["electrode.0.omega0"]) > 0 else ""))
+    else:
+        setting = (f"R_L C_e {float(params['electrode.0.load_beta']):g}, "
+                   f"C_s {float(params['electrode.0.storage']):g} C_e")
+    interface = {"resistor": "RLC" if float(params["electrode.0.omega0"]) > 0 else "RC",
+                 "rectifier": "bridge", "sshi": "SSHI", "sece": "SECE"}[load]
+    return {
+        "alpha": params["electrode.0.alpha"],
+        "interface": interface,
+        "setting": setting,
+        "settling": summary.get("settling", ""),
+        "t_reached": f"{summary.get('t_reached', math.nan):.1f}",
+        "omega": f"{summary.get('omega') or math.nan:.4g}",
+        "amplitude_p2p": f"{summary.get('tip_amplitude_p2p', math.nan):.4g}",
+        "mode": summary.get("response_mode", ""),
+        "cp": f"{cp:.5g}",
+        "p_load": f"{p:.5g}",
+        "p_load_se": f"{se:.2g}",
+        "defect": f"{summary.get('energy_balance', {}).get('defect_relative_to_harvested', math.nan):.3g}",
+        "window": f"{t0:.1f}-{t1:.1f}",
+        "wall_s": f"{summary.get('wall_time', math.nan):.0f}",
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("sweep_dirs", type=Path, nargs="+")
+    args = ap.parse_args()
+    rows = []
+    for d in args.sweep_dirs:
+        with open(d / "cases.csv", newline="") as f:
+            cases = list(csv.DictReader(f))
+        for c in cases:
+            case_dir = d / f"case_{int(c['case']):04d}"
+            row = case_row(case_dir, c) if (case_dir / "summary.json").exists() else None
+            if row:
+                rows.append(row)
+    if not rows:
+        sys.exit("interface_flow_table: no finished case in " + ", ".join(map(str, args.sweep_dirs)))
+    out = csv.DictWriter(sys.stdout, fieldnames=list(rows[0].keys()), lineterminator="\n")
+    out.writeheader()
+    for r in sorted(rows, key=lambda r: (r["alpha"], r["interface"], r["setting"])):
+        out.writerow(r)
+
+
+if __name__ == "__main__":
+    main()
