@@ -1557,12 +1557,16 @@ def _(d, ctx):
                   "flow: wall / RC", "residuals / RC", "switchings"], rows)
 
 
+def interfaces_flow_rows(d, h):
+    return [r for r in d.rows("interfaces_flow_h002.csv") if same(r["h"], h)]
+
+
 @block("interfaces_flow")
 def _(d, ctx):
-    """The interfaces side by side in the flow (scripts/interface_flow_table.py): each
-    case's delivered power with its sampling error, the power taken from the flag, and the
-    delivered power over the best plain bridge's at the same coupling."""
-    rows = d.rows("interfaces_flow_h002.csv")
+    """The interfaces side by side in the flow at h = 0.02 (scripts/interface_flow_table.py):
+    each case's delivered power with its sampling error, the power taken from the flag,
+    and the delivered power over the best plain bridge's at the same coupling."""
+    rows = interfaces_flow_rows(d, 0.02)
     best_bridge = {}
     for r in rows:
         if r["interface"] == "bridge":
@@ -1573,9 +1577,41 @@ def _(d, ctx):
         out.append([r["alpha"], r["interface"], r["setting"], r["settling"], fx(float(r["omega"]), 3),
                     fx(float(r["amplitude_p2p"]), 3), r["mode"],
                     f"{float(r['p_load']):.4f} ± {float(r['p_load_se']):.1g}", f"{float(r['cp']):.4f}",
-                    fx(float(r["p_load"]) / ref, 2) if ref else "", pct(float(r["defect"]), 1, sign=False)])
+                    fx(float(r["p_load"]) / ref, 2) if ref else "", pct(float(r["defect"]), 2, sign=False)])
     return table(["alpha", "interface", "load", "settling", "omega", "tip p2p", "mode",
                   "P delivered ± s.e.", "Cp (taken)", "P / best bridge", "balance defect"], out)
+
+
+# The two-grid estimate of the flow comparison: the order map-error assumes on this family
+# (Cp's observed order at the section 4 point, docs/convergence.md), Roache's factor of
+# safety 3 for two grids.
+INTERFACES_ORDER, INTERFACES_FS = 1.69, 3.0
+
+
+@block("interfaces_flow_grids")
+def _(d, ctx):
+    """Each interface's best load on h = 0.02 and 0.0156: the delivered power on both, the
+    two-grid extrapolation and its band, and the ratio to the best bridge's extrapolated
+    power at the same coupling."""
+    coarse = {(r["alpha"], r["interface"], r["setting"]): r for r in interfaces_flow_rows(d, 0.02)}
+    fine = {(r["alpha"], r["interface"], r["setting"]): r for r in interfaces_flow_rows(d, 0.0156)}
+    ratio = (0.02 / 0.0156) ** INTERFACES_ORDER - 1.0
+    est = {}
+    for k, f in fine.items():
+        if k not in coarse:
+            continue
+        pc, pf = float(coarse[k]["p_load"]), float(f["p_load"])
+        est[k] = (pc, pf, pf + (pf - pc) / ratio, INTERFACES_FS * abs(pf - pc) / ratio)
+    bridge = {k[0]: v[2] for k, v in est.items() if k[1] == "bridge"}
+    out = []
+    for k, (pc, pf, pe, band) in est.items():
+        settled = "both" if coarse[k]["settling"] == fine[k]["settling"] == "settled" else \
+            f"{coarse[k]['settling']} / {fine[k]['settling']}"
+        ref = bridge.get(k[0])
+        out.append([k[0], k[1], k[2], settled, f"{pc:.4f}", f"{pf:.4f}", f"{pe:.4f}",
+                    pct(band / abs(pe), 1, sign=False), fx(pe / ref, 2) if ref else ""])
+    return table(["alpha", "interface", "load", "settled", "P (h 0.02)", "P (h 0.0156)",
+                  "P extrapolated", "band", "P / bridge (extrapolated)"], out)
 
 
 @block("fig12_bands_k04")

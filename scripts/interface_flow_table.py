@@ -2,7 +2,7 @@
 """The flow comparison of the electrode interfaces (docs/circuits.md "Interfaces in the
 flow"): one row per case of the given sweep directories (examples/
 sweep_interfaces_flow_reference.toml, examples/sweep_interfaces_flow_switched.toml), with
-its interface and load, whether it settled, omega, the tip's p2p amplitude, the mode, and
+its interface and load, the grid's spacing h near the flag, whether it settled, omega, the tip's p2p amplitude, the mode, and
 over the settle test's window (summary.json "settle", else the analysis window):
 
   cp          the electrical power taken from the flag (the rate of w_r: loads, diodes,
@@ -25,6 +25,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import tomllib
 
 
 def read_columns(path):
@@ -87,8 +88,10 @@ def case_row(case_dir, params):
                    f"C_s {float(params['electrode.0.storage']):g} C_e")
     interface = {"resistor": "RLC" if float(params["electrode.0.omega0"]) > 0 else "RC",
                  "rectifier": "bridge", "sshi": "SSHI", "sece": "SECE"}[load]
+    config = tomllib.loads((case_dir / "config.toml").read_text())
     return {
         "alpha": params["electrode.0.alpha"],
+        "h": f"{config['fluid']['x']['spacing']:g}",
         "interface": interface,
         "setting": setting,
         "settling": summary.get("settling", ""),
@@ -122,7 +125,7 @@ def main():
         sys.exit("interface_flow_table: no finished case in " + ", ".join(map(str, args.sweep_dirs)))
     out = csv.DictWriter(sys.stdout, fieldnames=list(rows[0].keys()), lineterminator="\n")
     out.writeheader()
-    for r in sorted(rows, key=lambda r: (r["alpha"], r["interface"], r["setting"])):
+    for r in sorted(rows, key=lambda r: (r["alpha"], r["interface"], r["setting"], -float(r["h"]))):
         out.writerow(r)
 
 

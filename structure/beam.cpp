@@ -23,6 +23,32 @@ double cross_entry(int a, int b) { return a == b ? 0.0 : (a == 0 ? 1.0 : -1.0); 
 constexpr double kBackwardDiff[3] = {-1.0, 1.0, 0.0};
 constexpr double kForwardDiff[3] = {0.0, -1.0, 1.0};
 
+/// exp(x), continued linearly beyond x = 40: a Newton iterate far past conduction must not
+/// overflow, and the law is never used there in a converged state.
+constexpr double kExpCap = 40.0;
+double capped_exp(double x) { return x <= kExpCap ? std::exp(x) : std::exp(kExpCap) * (1.0 + x - kExpCap); }
+double capped_exp_slope(double x) { return std::exp(std::min(x, kExpCap)); }
+
+/// A Shockley bridge's path currents (per length of electrode) and their slopes: the
+/// positive path conducts for V > V_dc, the negative one for V < -V_dc; both leak -I_s
+/// when blocking. The bridge's symmetric midpoint (its two pairs share the reverse voltage)
+/// solves the electrode's floating node exactly for identical diodes.
+struct PathCurrents {
+  double plus = 0, minus = 0;   ///< i+ and i-
+  double slope_plus = 0, slope_minus = 0; ///< di+/dV = -di+/dV_dc, -di-/dV = -di-/dV_dc
+};
+PathCurrents shockley_paths(const BeamCircuit& c, double v, double vdc) {
+  const double xp = (v - vdc) / c.diode_u, xm = (-v - vdc) / c.diode_u;
+  return {c.sat_current * (capped_exp(xp) - 1.0), c.sat_current * (capped_exp(xm) - 1.0),
+          c.sat_current * capped_exp_slope(xp) / c.diode_u,
+          c.sat_current * capped_exp_slope(xm) / c.diode_u};
+}
+/// The Shockley bridge's diode loss per length: each path's drop times its current (>= 0).
+double shockley_loss(const BeamCircuit& c, double v, double vdc) {
+  const PathCurrents b = shockley_paths(c, v, vdc);
+  return (v - vdc) * b.plus + (-v - vdc) * b.minus;
+}
+
 /// The bridge's conduction sign in a mode: +-1 conducting, 0 blocking or a closed switch.
 int conduction(int mode) { return std::abs(mode) == 1 ? mode : 0; }
 
@@ -171,6 +197,11 @@ void Beam::build_circuits() {
       base.inv_beta_load = 1.0 / ep.load_beta;
       base.bridge_drop = 2.0 * ep.diode_drop;
       if (ep.resolved_switch()) set_switch_loop(base, ep);
+      if (ep.diode == DiodeModel::Shockley) {
+        base.shockley = true;
+        base.sat_current = ep.saturation_current;
+        base.diode_u = 2.0 * ep.thermal_voltage; // two diodes in series per path
+      }
     }
     std::vector<BeamCircuit::Tap> taps;
     for (int i = 0; i < L.n_curv; ++i) {
@@ -376,7 +407,12 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
     const BeamCircuit& bc = circuits_[c];
     const double v = kin.cvolt[c];
     const double phi = bc.inductor ? y[bc.phi] : 0.0;
-    if (bc.rectifier) {
+    if (bc.shockley) {
+      // the electrode's current i+ - i- out of it, i+ + i- into C_s
+      const PathCurrents b = shockley_paths(bc, v, y[bc.vdc]);
+      r[bc.q] = yp[bc.q] + (b.plus - b.minus);
+      r[bc.vdc] = bc.gamma * yp[bc.vdc] + y[bc.vdc] * bc.inv_beta_load - (b.plus + b.minus);
+    } else if (bc.rectifier) {
       // blocking: no current, Q' = 0; conducting (s = +-1): V = s (V_dc + 2 V_f), and the
       // current -Q' (per length of electrode) charges C_s through the bridge.
       // A closed resolved switch (m = +-2): the loop's current j drains the charge, the
@@ -406,6 +442,16 @@ double Beam::segment_mean_curvature_rate(const BeamCircuit& c, const BeamKinemat
     rate += t.weight * li;
   }
   return rate / c.length;
+}
+
+double Beam::diode_loss(int c, const BeamKinematics& kin) const {
+  const BeamCircuit& bc = circuits_[c];
+  return bc.shockley ? shockley_loss(bc, kin.cvolt[c], kin.cvdc[c]) : bc.bridge_drop * kin.cdiode[c];
+}
+
+double Beam::electrode_current_shockley(const BeamCircuit& bc, const BeamKinematics& kin, int c) const {
+  const PathCurrents b = shockley_paths(bc, kin.cvolt[c], kin.cvdc[c]);
+  return b.plus - b.minus;
 }
 
 double Beam::diode_current(int c, const BeamKinematics& kin) const {
@@ -577,6 +623,20 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
   }
   // Circuit: Q' + v/beta + omega0^2 phi, phi' - v, with v = Q - alpha_sqrt_k Lambda(X).
   for (const BeamCircuit& c : circuits_) {
+    if (c.shockley) {
+      const PathCurrents b = shockley_paths(c, y[c.volt], y[c.vdc]);
+      const double gp = b.slope_plus, gm = b.slope_minus;
+      Jm.add(c.q, c.q, cj);
+      Jm.add(c.q, c.volt, gp + gm);
+      Jm.add(c.q, c.vdc, gm - gp);
+      Jm.add(c.vdc, c.vdc, cj * c.gamma + c.inv_beta_load + gp + gm);
+      Jm.add(c.vdc, c.volt, gm - gp);
+      Jm.add(c.volt, c.volt, 1.0);
+      Jm.add(c.volt, c.q, -1.0);
+      for (const auto& t : c.taps)
+        push_voltage_gradient(kin, t.node, c.volt, L.x, c.alpha_sqrt_k * t.weight / c.length, Jm);
+      continue;
+    }
     if (c.rectifier) {
       const int mode = bridge_mode_[&c - circuits_.data()];
       const int m = conduction(mode);
@@ -709,7 +769,7 @@ double Beam::resistor_power(const BeamKinematics& kin) const {
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
     if (bc.rectifier) // the DC load, the two conducting diodes and a closed switch's loop
-      p += bc.length * (kin.cvdc[c] * kin.cvdc[c] * bc.inv_beta_load + bc.bridge_drop * kin.cdiode[c]) +
+      p += bc.length * (kin.cvdc[c] * kin.cvdc[c] * bc.inv_beta_load + diode_loss(c, kin)) +
            switch_loss_rate(bc, kin.cswitch[c]);
     else
       p += bc.length * kin.cvolt[c] * kin.cvolt[c] * bc.inv_beta;
@@ -742,8 +802,7 @@ std::vector<double> Beam::electrode_values(const BeamKinematics& kin, const doub
       if (bc.electrode != static_cast<int>(e)) continue;
       const double vdc = kin.cvdc[c];
       v.insert(v.end(), {vdc, bc.length * vdc * vdc * bc.inv_beta_load,
-                         0.5 * bc.length * bc.gamma * vdc * vdc,
-                         bc.length * bc.bridge_drop * kin.cdiode[c]});
+                         0.5 * bc.length * bc.gamma * vdc * vdc, bc.length * diode_loss(c, kin)});
       if (bc.resolved()) v.push_back(bc.length * kin.cswitch[c]);
     }
   }
@@ -760,7 +819,10 @@ void Beam::bridge_roots(const BeamKinematics& kin, double* g) const {
     // bridge that has just stopped conducting, or starts at V = V_dc = 0, is not at a root.
     const double eps = 1e-12 * (1.0 + std::abs(lim));
     const int m = bridge_mode_[c];
-    if (std::abs(m) == 2) {
+    if (bc.shockley) { // smooth: no switchings
+      g[k++] = 1.0;
+      g[k++] = 1.0;
+    } else if (std::abs(m) == 2) {
       // A closed switch opens when its current has rung back to zero (SSHI, half a
       // period) or the electrode is empty (SECE, a quarter period): s j or s V falling
       // through a hair below zero (both start at or above it).
@@ -790,7 +852,9 @@ std::vector<int> Beam::bridge_root_directions() const {
   std::vector<int> d;
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     if (!circuits_[c].rectifier) continue;
-    if (std::abs(bridge_mode_[c]) == 2)
+    if (circuits_[c].shockley)
+      d.insert(d.end(), {0, 0});
+    else if (std::abs(bridge_mode_[c]) == 2)
       d.insert(d.end(), {-1, -1}); // the closed switch's current (voltage) through 0; the rail
     else if (circuits_[c].sece)
       d.insert(d.end(), {0, 0}); // Theta at a maximum or a minimum
@@ -809,6 +873,7 @@ void Beam::set_bridge_modes(const std::vector<int>& modes) const {
   for (std::size_t c = 0; c < modes.size(); ++c)
     if (std::abs(modes[c]) > 2 || (modes[c] != 0 && !circuits_[c].rectifier) ||
         (std::abs(modes[c]) == 2 && !circuits_[c].resolved()) ||
+        (modes[c] != 0 && circuits_[c].shockley) ||
         (std::abs(modes[c]) == 1 && circuits_[c].sece))
       throw std::invalid_argument(
           fmt::format("set_bridge_modes: mode {} for circuit {}", modes[c], c));
@@ -882,6 +947,7 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
     if (!bc.rectifier) continue;
+    if (bc.shockley) continue; // no switching: IDA's own state is consistent
     const int mode = bridge_mode_[c];
     const int m = conduction(mode);
     const double vdc = y[bc.vdc];
@@ -962,8 +1028,9 @@ std::vector<Beam::ElectrodeOutput> Beam::electrode_outputs(const BeamKinematics&
     ElectrodeOutput& o = out[bc.electrode];
     // the current out of the electrode: the resistor's, or the bridge's (signed)
     const double v = kin.cvolt[c];
-    const double i = bc.rectifier ? bc.length * bridge_mode_[c] * kin.cdiode[c]
-                                  : bc.length * v * bc.inv_beta;
+    const double i = bc.shockley    ? bc.length * electrode_current_shockley(bc, kin, c)
+                     : bc.rectifier ? bc.length * bridge_mode_[c] * kin.cdiode[c]
+                                    : bc.length * v * bc.inv_beta;
     o.current += i;
     o.power += v * i;
     o.voltage += bc.length * v * v;

@@ -104,6 +104,10 @@ struct BeamCircuit {
   /// the inversion's gamma (0 for SECE's lossless primary).
   int isw = -1;
   double switch_omega = 0, switch_zeta = 0;
+  /// A bridge of exponential (Shockley) diodes: each path's two diodes in series carry
+  /// i = I_s (exp((+-V - V_dc) / u) - 1), u = 2 n V_T; smooth, no modes, no events.
+  bool shockley = false;
+  double sat_current = 0, diode_u = 0;
   bool resolved() const { return isw >= 0; }
 };
 
@@ -297,6 +301,11 @@ private:
   double segment_mean_curvature_rate(const BeamCircuit& c, const BeamKinematics& kin) const;
   /// The current through a conducting bridge's diodes (s I, >= 0 while it conducts).
   double diode_current(int c, const BeamKinematics& kin) const;
+  /// The diodes' loss per length of electrode: 2 V_f s I (ideal), the paths' drops times
+  /// their currents (Shockley).
+  double diode_loss(int c, const BeamKinematics& kin) const;
+  /// A Shockley bridge's current out of the electrode, i+ - i-, per length.
+  double electrode_current_shockley(const BeamCircuit& bc, const BeamKinematics& kin, int c) const;
   int held_node_ = -1;            ///< the clamped/pinned node (heave applies), -1 none
   int roller_node_ = -1;          ///< pinned–pinned sliding end (y held, x free)
   Vec2 clamp_tangent_{1.0, 0.0};

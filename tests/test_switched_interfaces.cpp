@@ -329,3 +329,80 @@ TEST_SUITE("sshi_sece_validation" * piezoflag::testing::validation) {
     }
   }
 }
+
+TEST_SUITE("shockley_bridge" * piezoflag::testing::unit) {
+  TEST_CASE("the exponential diode tends to the ideal bridge as n V_T goes to 0, with the balance held") {
+    // A bridge of Shockley diodes (i = I_s (exp(v / n V_T) - 1) each, two in series per
+    // path) drops 2 n V_T ln(1 + i / I_s) per conducting path: with I_s fixed the drop,
+    // and the delivered energy's shortfall against the ideal bridge, shrink like n V_T
+    // (to the logarithm's slow change: observed order about 1). Heave from rest at
+    // alpha = 0.3, C_s = 10 C_e, V ~ 5e-4 against n V_T = 4e-6 .. 5e-7 (drops of 3 to 25%
+    // of V_dc at I_s = 1e-9). No events: the law is smooth.
+    auto delivered = [](const RunOutput& out) {
+      double work = 0;
+      for (std::size_t k = 1; k < out.samples.size(); ++k)
+        work += 0.5 * (out.samples[k].t - out.samples[k - 1].t) *
+                (out.samples[k].extra[kPdc] + out.samples[k - 1].extra[kPdc]);
+      return out.samples.back().extra[kEstore] + work;
+    };
+    auto run = [&](double nvt) {
+      Params p = interface_case(ElectrodeLoad::Rectifier, 10.0, 0.3, 10.0, 0.157);
+      p.circuit.electrodes[0].span = {0.25, 1.0};
+      p.run.t_end = 10.0;
+      p.solver.rtol = 1e-8;
+      p.solver.atol = 1e-14;
+      if (nvt > 0) {
+        p.circuit.electrodes[0].diode = DiodeModel::Shockley;
+        p.circuit.electrodes[0].thermal_voltage = nvt;
+        p.circuit.electrodes[0].saturation_current = 1e-9;
+      }
+      const RunOutput out = simulate(p);
+      REQUIRE(out.status == "complete");
+      CHECK(validation::max_constraint_error(out) < p.solver.rtol);
+      const double d = validation::energy_defect(out);
+      INFO("n V_T " << nvt << ": defect " << d << ", events " << out.stats.events);
+      CHECK(d < 2e-5);
+      if (nvt > 0) {
+        CHECK(out.stats.events == 0);
+        double loss = 0;
+        for (const Sample& s : out.samples)
+          loss = std::max(loss, s.extra[kPdiode]);
+        CHECK(loss > 0.0); // the diodes dissipate
+      }
+      return delivered(out);
+    };
+    const double ideal = run(0.0);
+    std::vector<double> short_of;
+    for (double nvt : {4e-6, 2e-6, 1e-6, 5e-7}) {
+      short_of.push_back(1.0 - run(nvt) / ideal);
+      MESSAGE("n V_T " << nvt << ": delivered energy " << short_of.back() * 100 << "% below the ideal bridge's");
+      CHECK(short_of.back() > 0.0); // a real diode's drop costs energy
+    }
+    for (std::size_t k = 1; k < short_of.size(); ++k) {
+      const double order = std::log2(short_of[k - 1] / short_of[k]);
+      MESSAGE("  observed order: " << order);
+      CHECK(order > 0.7);
+      CHECK(order < 1.3);
+    }
+  }
+
+  TEST_CASE("a Shockley bridge is a rectifier's option: other loads and a drop are input errors") {
+    const std::string base = "[flag]\nn_segments = 20\nends = \"clamped-free\"\n[flag.heave]\n"
+                             "amplitude = 0.001\nomega = 10.0\n[[electrode]]\nspan = [0.0, 1.0]\n"
+                             "kind = \"segment\"\ndiode = \"shockley\"\n";
+    auto error_of = [&](const std::string& extra) {
+      try {
+        parse_case(base + extra, "case.toml");
+      } catch (const InputError& e) {
+        return std::string(e.what());
+      }
+      return std::string();
+    };
+    CHECK(error_of("load = \"rectifier\"\n").empty());
+    CHECK(error_of("load = \"sshi\"\n").find("electrode[0].diode") != std::string::npos);
+    CHECK(error_of("load = \"rectifier\"\ndiode_drop = 0.1\n").find("electrode[0].diode_drop") != std::string::npos);
+    CHECK(error_of("load = \"rectifier\"\nthermal_voltage = 0.0\n").find("electrode[0].thermal_voltage") != std::string::npos);
+    CHECK(error_of("load = \"rectifier\"\nsaturation_current = -1.0\n").find("saturation_current") != std::string::npos);
+    CHECK(error_of("load = \"rectifier\"\ndiode = \"zener\"\n").find("diode") != std::string::npos);
+  }
+}

@@ -33,6 +33,7 @@ template <> std::span<const EnumName<FluidSolverKind>> enum_names<FluidSolverKin
 template <> std::span<const EnumName<FluidModelKind>> enum_names<FluidModelKind>();
 template <> std::span<const EnumName<ElectrodeKind>> enum_names<ElectrodeKind>();
 template <> std::span<const EnumName<ElectrodeLoad>> enum_names<ElectrodeLoad>();
+template <> std::span<const EnumName<DiodeModel>> enum_names<DiodeModel>();
 template <> std::span<const EnumName<RunUntil>> enum_names<RunUntil>();
 
 /// The value named `name`, or none.

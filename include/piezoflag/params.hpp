@@ -115,6 +115,14 @@ enum class ElectrodeKind { Continuous, Segment };
 /// the storage at each extremum through an ideal flyback (sece).
 enum class ElectrodeLoad { Resistor, Rectifier, Sshi, Sece };
 
+/// The rectifier's diodes ([[electrode]] diode).
+///  ideal     a switch with an optional constant forward drop (diode_drop): the bridge
+///            conducts or blocks, switchings found by IDA's roots
+///  shockley  the exponential law i = I_s (exp(v / (n V_T)) - 1) of each diode (I_s
+///            saturation_current, n V_T thermal_voltage): smooth, no events; right where
+///            the voltages are of the order of n V_T, where a constant drop is wrong
+enum class DiodeModel { Ideal, Shockley };
+
 /// [[electrode]] — one electrode and its own RC (omega0 = 0) or RLC circuit. The
 /// normalization is the paper's, per unit length for `continuous`; for `segment` the same
 /// numbers per electrode: beta = R C_e U / L and omega0 = L / (U sqrt(L_e C_e)) with C_e
@@ -135,6 +143,9 @@ struct ElectrodeParams {
   /// loop's current is a state while the switch is closed: half a ringing period of the
   /// inversion loop (sshi) or a quarter period of the flyback's primary (sece).
   double switching_time = 0.0;
+  DiodeModel diode = DiodeModel::Ideal; ///< rectifier: the diodes' law
+  double saturation_current = 1e-9;     ///< shockley: I_s per length of electrode, in dQ/dt's units
+  double thermal_voltage = 1e-3;        ///< shockley: n V_T, in the electrode voltage's units
   bool has_inductor() const { return load == ElectrodeLoad::Resistor && omega0 > 0.0; }
   bool is_rectifier() const { return load == ElectrodeLoad::Rectifier; }
   /// The bridge, storage capacitor and DC load of rectifier, sshi and sece.
@@ -344,5 +355,6 @@ const char* to_string(FluidSolverKind k);
 const char* to_string(FluidModelKind m);
 const char* to_string(ElectrodeKind k);
 const char* to_string(ElectrodeLoad l);
+const char* to_string(DiodeModel d);
 
 } // namespace piezoflag

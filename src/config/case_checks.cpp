@@ -215,6 +215,17 @@ void check_electrode(const Section& e, const ElectrodeParams& el) {
                      "is an ideal flyback: it has no diode drop)",
                      e.full("diode_drop"), el.diode_drop, e.full("load")),
          e.source("diode_drop"));
+  if (el.diode == DiodeModel::Shockley && el.load != ElectrodeLoad::Rectifier)
+    fail(fmt::format("{} = \"shockley\" is not allowed with {} = \"{}\": allowed with "
+                     "\"rectifier\" (the switched interfaces find their switchings on the "
+                     "ideal bridge's roots)",
+                     e.full("diode"), e.full("load"), to_string(el.load)),
+         e.source("diode"));
+  if (el.diode == DiodeModel::Shockley && el.diode_drop != 0.0)
+    fail(fmt::format("{} = {} is not allowed with {} = \"shockley\": allowed 0 (the "
+                     "exponential law has its own drop)",
+                     e.full("diode_drop"), el.diode_drop, e.full("diode")),
+         e.source("diode_drop"));
   if (el.switching_time > 0.0 && !el.is_switched())
     fail(fmt::format("{} = {} is not allowed with {} = \"{}\": allowed 0 (only \"sshi\" and "
                      "\"sece\" switch)",

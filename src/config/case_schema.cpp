@@ -261,6 +261,16 @@ Table<ElectrodeParams> electrode_table() {
           real("inversion", &E::inversion, from_below(0, 1),
                "sshi: the inversion factor gamma, V -> -gamma V at each switching "
                "(exp(-pi / (2 Q)) for a switching loop of quality factor Q)"),
+          choice("diode", &E::diode,
+                 "rectifier: the diodes' law; ideal: a switch with the constant forward "
+                 "drop diode_drop (switchings at IDA roots); shockley: the exponential law "
+                 "i = I_s (exp(v / (n V_T)) - 1) of each diode, smooth (no events)"),
+          real("saturation_current", &E::saturation_current, between(1e-30, 1e6),
+               "shockley: each diode's saturation current I_s, per length of electrode in "
+               "the units of the charge's rate dQ/dt"),
+          real("thermal_voltage", &E::thermal_voltage, between(1e-12, 1e6),
+               "shockley: each diode's n V_T (ideality factor times thermal voltage), in the "
+               "units of the electrode's voltage"),
           real("switching_time", &E::switching_time, between(0, 1),
                "sshi, sece: the switch's on-time in units of L / U; 0 = an instantaneous "
                "jump of the voltage, > 0 = the switching loop's current resolved in time "

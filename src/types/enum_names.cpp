@@ -49,6 +49,8 @@ constexpr std::array kElectrodeLoads{
     EnumName<ElectrodeLoad>{"rectifier", ElectrodeLoad::Rectifier},
     EnumName<ElectrodeLoad>{"sshi", ElectrodeLoad::Sshi},
     EnumName<ElectrodeLoad>{"sece", ElectrodeLoad::Sece}};
+constexpr std::array kDiodeModels{EnumName<DiodeModel>{"ideal", DiodeModel::Ideal},
+                                  EnumName<DiodeModel>{"shockley", DiodeModel::Shockley}};
 
 constexpr std::array kRunUntils{EnumName<RunUntil>{"t_end", RunUntil::TEnd},
                                 EnumName<RunUntil>{"settled", RunUntil::Settled}};
@@ -87,6 +89,10 @@ template <> std::span<const EnumName<ElectrodeLoad>> enum_names<ElectrodeLoad>()
   return kElectrodeLoads;
 }
 
+template <> std::span<const EnumName<DiodeModel>> enum_names<DiodeModel>() {
+  return kDiodeModels;
+}
+
 template <> std::span<const EnumName<RunUntil>> enum_names<RunUntil>() { return kRunUntils; }
 
 const char* to_string(Ends e) { return name_of(e); }
@@ -101,6 +107,7 @@ const char* to_string(FluidSolverKind k) { return name_of(k); }
 const char* to_string(FluidModelKind m) { return name_of(m); }
 const char* to_string(ElectrodeKind k) { return name_of(k); }
 const char* to_string(ElectrodeLoad l) { return name_of(l); }
+const char* to_string(DiodeModel d) { return name_of(d); }
 const char* to_string(RunUntil u) { return name_of(u); }
 
 } // namespace piezoflag
