@@ -59,6 +59,7 @@ Params heave_scene(const RectifierBenchOptions& o, bool rectifier) {
     e.load_beta = o.interface == "sshi" ? kPi / (w * (1 - kBenchInversion)) : kPi / (2 * w);
     e.storage = 20.0 * (kPi / (2 * w)) / e.load_beta;
     e.inversion = kBenchInversion;
+    e.switching_time = o.switching_time;
   }
   p.circuit.electrodes = {e};
   return p;
@@ -107,7 +108,8 @@ Params flow_scene(const RectifierBenchOptions& o, bool rectifier) {
     set.insert(set.end(), {fmt::format("electrode.0.load=\"{}\"", o.interface),
                            fmt::format("electrode.0.storage={}", 5.0 * 2.3 / lb),
                            fmt::format("electrode.0.load_beta={}", lb),
-                           fmt::format("electrode.0.inversion={}", kBenchInversion)});
+                           fmt::format("electrode.0.inversion={}", kBenchInversion),
+                           fmt::format("electrode.0.switching_time={}", o.switching_time)});
   }
   return parse_case(kFlowScene, "bench rectifier (flow scene)", set);
 }
@@ -174,7 +176,12 @@ void print_pair(const std::string& scene, const Measured& rc, const Measured& br
 int bench_rectifier(const RectifierBenchOptions& o) {
   if (o.repeat < 1) throw InputError(fmt::format("--repeat {}: allowed >= 1", o.repeat));
   load_of(o.interface); // a bad name fails before any run
-  const std::string& f = o.interface;
+  if (o.switching_time > 0 && o.interface == "rectifier")
+    throw InputError(fmt::format("bench rectifier --switching-time {:g}: allowed with --interface "
+                                 "sshi or sece (the plain bridge does not switch)",
+                                 o.switching_time));
+  // The row's name, and the summary lines' key: "sshi_resolved" with an on-time.
+  const std::string f = o.switching_time > 0 ? o.interface + "_resolved" : o.interface;
   // Alternating runs in one process: a machine that others share slows both alike.
   Measured rc, br;
   const Params p_rc = heave_scene(o, false), p_br = heave_scene(o, true);
@@ -188,7 +195,9 @@ int bench_rectifier(const RectifierBenchOptions& o) {
                          "R_L C_e U/L = {:.4g}{} (best of {})",
                          o.n_segments, o.t_end, f, p_br.circuit.electrodes[0].storage,
                          p_br.circuit.electrodes[0].load_beta,
-                         f == "sshi" ? fmt::format(", gamma = {:g}", kBenchInversion) : "", o.repeat),
+                         (o.interface == "sshi" ? fmt::format(", gamma = {:g}", kBenchInversion) : "") +
+                             (o.switching_time > 0 ? fmt::format(", on-time {:g}", o.switching_time) : ""),
+                         o.repeat),
              rc, br, false, f);
   if (o.flow) {
     const Params q = flow_scene(o, true);

@@ -22,6 +22,8 @@ struct RectifierBenchOptions {
   /// The bridge's interface against the RC run: "rectifier", "sshi" (gamma = 0.8) or
   /// "sece", each at its optimum load with the same ripple.
   std::string interface = "rectifier";
+  /// sshi, sece: the switch's on-time (0 = the instantaneous jump).
+  double switching_time = 0.0;
 };
 
 int bench_rectifier(const RectifierBenchOptions& opt);

@@ -48,6 +48,10 @@ struct BenchCommand final : Command {
                           "the bridge's interface against RC: rectifier (default), sshi "
                           "(gamma 0.8), sece; each at its optimum load")
         ->check(CLI::IsMember({"rectifier", "sshi", "sece"}));
+    rectifier->add_option("--switching-time", o.switching_time,
+                          "sshi, sece: the switch's on-time (default 0: the instantaneous "
+                          "jump; > 0 resolves the switching loop)")
+        ->check(in_range(0.0, 1.0));
   }
   void add_structure(CLI::App& bench) {
     StructureBenchOptions& o = structure_opt;
