@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "config.hpp"
+#include "config/run_budget.hpp"
 #include "drivers/fsi_driver.hpp"
 #include "drivers/run_case.hpp"
 
@@ -234,5 +235,17 @@ TEST_SUITE("rectifier_flow" * piezoflag::testing::validation) {
     CHECK(a.find("e1_isw") != std::string::npos);
     CHECK(a.size() > 1000);
     CHECK(a == b);
+  }
+
+  TEST_CASE("an instantaneous switch in a flow is warned about, a resolved one is not") {
+    auto warned = [](const std::vector<std::string>& set) {
+      for (const std::string& w : stability_warnings(parse_case(kCase, "case.toml", set)))
+        if (w.find("electrode[0].switching_time") != std::string::npos) return true;
+      return false;
+    };
+    CHECK(warned({"electrode.0.load=\"sshi\""}));
+    CHECK(warned({"electrode.0.load=\"sece\""}));
+    CHECK_FALSE(warned({"electrode.0.load=\"sshi\"", "electrode.0.switching_time=0.02"}));
+    CHECK_FALSE(warned({"electrode.0.load=\"rectifier\""}));
   }
 }

@@ -44,7 +44,9 @@ void check_run_budget(const Params& p);
 /// Feedback-coupling stability, judged from the case alone (docs/reliability.md
 /// "Stability edge"): the integral gain against the fluid step, kFeedbackEdge < |a| dt^2,
 /// and each flag's segment length ds = 1/N against the finest grid cell h, outside
-/// [kDsOverHMin, kDsOverHMax]. One message per finding, naming the keys and the numbers;
+/// [kDsOverHMin, kDsOverHMax], and each SSHI or SECE electrode switched instantaneously
+/// (switching_time = 0: its jumps ring the flag's top modes). One message per finding,
+/// naming the keys and the numbers;
 /// empty for a case without a navier_stokes fluid and a flag. Warns, never refuses: the
 /// edge is measured on soft flags and is not sharp.
 std::vector<std::string> stability_warnings(const Params& p);
