@@ -25,7 +25,8 @@ def read_columns(path):
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
     head = rows[0]
-    data = np.array([[float(x) if x else math.nan for x in r] for r in rows[1:]])
+    # A row cut short (a run still writing) is left out.
+    data = np.array([[float(x) if x else math.nan for x in r] for r in rows[1:] if len(r) == len(head)])
     return {h: data[:, k] for k, h in enumerate(head)}
 
 

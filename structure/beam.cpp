@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <numbers>
 #include <stdexcept>
 
 #include "sparse_pattern.hpp"
@@ -42,6 +43,11 @@ PathCurrents shockley_paths(const BeamCircuit& c, double v, double vdc) {
   return {c.sat_current * (capped_exp(xp) - 1.0), c.sat_current * (capped_exp(xm) - 1.0),
           c.sat_current * capped_exp_slope(xp) / c.diode_u,
           c.sat_current * capped_exp_slope(xm) / c.diode_u};
+}
+/// The Shockley bridge's current out of the electrode, i+ - i-, per length.
+double shockley_current(const BeamCircuit& c, double v, double vdc) {
+  const PathCurrents b = shockley_paths(c, v, vdc);
+  return b.plus - b.minus;
 }
 /// The Shockley bridge's diode loss per length: each path's drop times its current (>= 0).
 double shockley_loss(const BeamCircuit& c, double v, double vdc) {
@@ -146,7 +152,7 @@ namespace {
 /// with a = -ln(gamma)/pi, omega_d = pi / t_sw. SECE: the flyback's lossless primary,
 /// whose quarter period empties C_e: omega = pi / (2 t_sw).
 void set_switch_loop(BeamCircuit& c, const ElectrodeParams& ep) {
-  constexpr double pi = 3.14159265358979323846;
+  constexpr double pi = std::numbers::pi;
   if (ep.load == ElectrodeLoad::Sshi) {
     const double a = -std::log(ep.inversion) / pi;
     c.switch_zeta = a / std::sqrt(1.0 + a * a);
@@ -447,11 +453,6 @@ double Beam::segment_mean_curvature_rate(const BeamCircuit& c, const BeamKinemat
 double Beam::diode_loss(int c, const BeamKinematics& kin) const {
   const BeamCircuit& bc = circuits_[c];
   return bc.shockley ? shockley_loss(bc, kin.cvolt[c], kin.cvdc[c]) : bc.bridge_drop * kin.cdiode[c];
-}
-
-double Beam::electrode_current_shockley(const BeamCircuit& bc, const BeamKinematics& kin, int c) const {
-  const PathCurrents b = shockley_paths(bc, kin.cvolt[c], kin.cvdc[c]);
-  return b.plus - b.minus;
 }
 
 double Beam::diode_current(int c, const BeamKinematics& kin) const {
@@ -884,7 +885,8 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
                          std::vector<double>& yp, BeamKinematics& kin, double* dissipated) const {
   int k = 0, switched = 0;
   // The circuits whose voltage jumps here: an SSHI inversion, a SECE extraction.
-  std::vector<char> jump(circuits_.size(), 0), clamp(circuits_.size(), 0);
+  // 1: the inversion or extraction; 2: V clamped to the rail a bridge conducts on.
+  std::vector<char> jump(circuits_.size(), 0);
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
     if (!bc.rectifier) continue;
@@ -906,7 +908,7 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
         // the bridge then conducts at once, V clamped to it.
         if (bc.sshi && std::abs(v) > lim) {
           m = v > 0 ? 1 : -1;
-          clamp[c] = 1;
+          jump[c] = 2;
         }
       }
     } else if (bc.sece) {
@@ -936,8 +938,6 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
     ++switched;
   }
   if (switched == 0) return 0;
-  for (std::size_t c = 0; c < circuits_.size(); ++c)
-    if (clamp[c]) jump[c] = 2;
   if (std::find_if(jump.begin(), jump.end(), [](char j) { return j != 0; }) != jump.end())
     jump_voltages(t, jump, y, yp, kin, dissipated);
   // Consistent state in the new modes: the mechanical state and every voltage are
@@ -953,8 +953,9 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
     const double vdc = y[bc.vdc];
     const double th = bc.alpha_sqrt_k * segment_mean_curvature_rate(bc, kin);
     if (bc.resolved()) {
-      if (mode != 2 && mode != -2) y[bc.isw] = 0.0;
-      yp[bc.isw] = std::abs(mode) == 2 ? switch_drive(bc, y[bc.volt], y[bc.isw]) : 0.0;
+      const bool closed = std::abs(mode) == 2;
+      if (!closed) y[bc.isw] = 0.0;
+      yp[bc.isw] = closed ? switch_drive(bc, y[bc.volt], y[bc.isw]) : 0.0;
     }
     if (m == 0) {
       yp[bc.q] = bc.resolved() ? -y[bc.isw] : 0.0;
@@ -1028,7 +1029,7 @@ std::vector<Beam::ElectrodeOutput> Beam::electrode_outputs(const BeamKinematics&
     ElectrodeOutput& o = out[bc.electrode];
     // the current out of the electrode: the resistor's, or the bridge's (signed)
     const double v = kin.cvolt[c];
-    const double i = bc.shockley    ? bc.length * electrode_current_shockley(bc, kin, c)
+    const double i = bc.shockley    ? bc.length * shockley_current(bc, v, kin.cvdc[c])
                      : bc.rectifier ? bc.length * bridge_mode_[c] * kin.cdiode[c]
                                     : bc.length * v * bc.inv_beta;
     o.current += i;

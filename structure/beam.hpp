@@ -304,8 +304,6 @@ private:
   /// The diodes' loss per length of electrode: 2 V_f s I (ideal), the paths' drops times
   /// their currents (Shockley).
   double diode_loss(int c, const BeamKinematics& kin) const;
-  /// A Shockley bridge's current out of the electrode, i+ - i-, per length.
-  double electrode_current_shockley(const BeamCircuit& bc, const BeamKinematics& kin, int c) const;
   int held_node_ = -1;            ///< the clamped/pinned node (heave applies), -1 none
   int roller_node_ = -1;          ///< pinned–pinned sliding end (y held, x free)
   Vec2 clamp_tangent_{1.0, 0.0};

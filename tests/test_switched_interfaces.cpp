@@ -92,6 +92,16 @@ double delivered_power(const RunOutput& out, double omega, int periods) {
   return (prev->extra[kEstore] - e0 + work) / (prev->t - ta);
 }
 
+/// The energy delivered into C_s and R_L over the whole run: C_s's energy at the end (it
+/// starts empty) plus the load's work (the trapezoid rule on the samples).
+double delivered_energy(const RunOutput& out) {
+  double work = 0;
+  for (std::size_t k = 1; k < out.samples.size(); ++k)
+    work += 0.5 * (out.samples[k].t - out.samples[k - 1].t) *
+            (out.samples[k].extra[kPdc] + out.samples[k - 1].extra[kPdc]);
+  return out.samples.back().extra[kEstore] + work;
+}
+
 } // namespace
 
 TEST_SUITE("sshi_sece" * piezoflag::testing::unit) {
@@ -299,11 +309,7 @@ TEST_SUITE("sshi_sece_validation" * piezoflag::testing::validation) {
         const RunOutput out = simulate(p, &st);
         REQUIRE(out.status == "complete");
         CHECK(validation::max_constraint_error(out) < p.solver.rtol);
-        double work = 0;
-        for (std::size_t k = 1; k < out.samples.size(); ++k)
-          work += 0.5 * (out.samples[k].t - out.samples[k - 1].t) *
-                  (out.samples[k].extra[kPdc] + out.samples[k - 1].extra[kPdc]);
-        return out.samples.back().extra[kEstore] + work;
+        return delivered_energy(out);
       };
       const double ref = delivered(0.0);
       std::vector<double> diff;
@@ -338,13 +344,6 @@ TEST_SUITE("shockley_bridge" * piezoflag::testing::unit) {
     // (to the logarithm's slow change: observed order about 1). Heave from rest at
     // alpha = 0.3, C_s = 10 C_e, V ~ 5e-4 against n V_T = 4e-6 .. 5e-7 (drops of 3 to 25%
     // of V_dc at I_s = 1e-9). No events: the law is smooth.
-    auto delivered = [](const RunOutput& out) {
-      double work = 0;
-      for (std::size_t k = 1; k < out.samples.size(); ++k)
-        work += 0.5 * (out.samples[k].t - out.samples[k - 1].t) *
-                (out.samples[k].extra[kPdc] + out.samples[k - 1].extra[kPdc]);
-      return out.samples.back().extra[kEstore] + work;
-    };
     auto run = [&](double nvt) {
       Params p = interface_case(ElectrodeLoad::Rectifier, 10.0, 0.3, 10.0, 0.157);
       p.circuit.electrodes[0].span = {0.25, 1.0};
@@ -369,7 +368,7 @@ TEST_SUITE("shockley_bridge" * piezoflag::testing::unit) {
           loss = std::max(loss, s.extra[kPdiode]);
         CHECK(loss > 0.0); // the diodes dissipate
       }
-      return delivered(out);
+      return delivered_energy(out);
     };
     const double ideal = run(0.0);
     std::vector<double> short_of;

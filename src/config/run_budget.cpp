@@ -200,14 +200,14 @@ std::vector<std::string> stability_warnings(const Params& p) {
         m + 1, flags[m].n_segments, ds, r, h, kDsOverHMin, kDsOverHMax, std::round(1.0 / h)));
   }
   // An instantaneous SSHI or SECE jump rings the discrete flag's top modes: in the flow the
-  // coupling diverged within t = 20 (docs/circuits.md "Interfaces in the flow").
+  // coupling diverged (docs/circuits.md "Interfaces in the flow").
   for (std::size_t e = 0; e < p.circuit.electrodes.size(); ++e) {
     const ElectrodeParams& el = p.circuit.electrodes[e];
     if (el.has_bridge() && el.is_switched() && el.switching_time == 0.0)
       w.push_back(fmt::format(
           "stability edge: electrode[{}].load = \"{}\" switches instantaneously "
           "(electrode[{}].switching_time = 0): each jump of its voltage rings the flag's top "
-          "modes, and in the flow the coupling has diverged within t = 20; set "
+          "modes, and in the flow the coupling has diverged on them; set "
           "electrode[{}].switching_time, e.g. 0.02",
           e, to_string(el.load), e, e));
   }
