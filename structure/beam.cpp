@@ -8,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "piezoflag/enum_names.hpp"
 #include "sparse_pattern.hpp"
 
 namespace piezoflag {
@@ -57,8 +58,18 @@ double shockley_loss(const BeamCircuit& c, double v, double vdc) {
 
 /// The bridge's conduction sign in a mode: +-1 conducting, 0 blocking or a closed switch.
 int conduction(int mode) { return std::abs(mode) == 1 ? mode : 0; }
+/// The sign the bridge conducts with: conduction's, and for series SSHI the closed
+/// switch's (modes +-2: its loop's current goes through the bridge).
+int bridge_sign(const BeamCircuit& c, int mode) {
+  return c.series ? mode / 2 : (c.rectifier ? conduction(mode) : 0);
+}
+/// The voltage a closed loop rings about: 0 across the electrode (parallel SSHI, SECE's
+/// primary), the conducting bridge's rail s (V_dc + 2 V_f) in series SSHI.
+double switch_rail(const BeamCircuit& c, int mode, double vdc) {
+  return c.series ? (mode / 2) * (vdc + c.bridge_drop) : 0.0;
+}
 
-/// j' of a closed switching loop: omega^2 V - 2 zeta omega j.
+/// j' of a closed switching loop: omega^2 (V - V_r) - 2 zeta omega j, V_r its rail.
 double switch_drive(const BeamCircuit& c, double v, double j) {
   return c.switch_omega * (c.switch_omega * v - 2.0 * c.switch_zeta * j);
 }
@@ -153,7 +164,7 @@ namespace {
 /// whose quarter period empties C_e: omega = pi / (2 t_sw).
 void set_switch_loop(BeamCircuit& c, const ElectrodeParams& ep) {
   constexpr double pi = std::numbers::pi;
-  if (ep.load == ElectrodeLoad::Sshi) {
+  if (ep.is_sshi()) {
     const double a = -std::log(ep.inversion) / pi;
     c.switch_zeta = a / std::sqrt(1.0 + a * a);
     c.switch_omega = (pi / ep.switching_time) / std::sqrt(1.0 - c.switch_zeta * c.switch_zeta);
@@ -193,9 +204,19 @@ void Beam::build_circuits() {
     base.inv_beta = 1.0 / ep.beta;
     base.omega0_sq = ep.omega0 * ep.omega0;
     base.inductor = ep.has_inductor();
+    // Series SSHI and SSHI on a resistor are triggered by the motion, whose ringing after
+    // an instantaneous jump refires the trigger: they are resolved only (case_checks.cpp).
+    if ((ep.load == ElectrodeLoad::SeriesSshi || ep.load == ElectrodeLoad::SshiAc) && !ep.resolved_switch())
+      throw std::invalid_argument(fmt::format("electrode {}: {} needs switching_time > 0", e, to_string(ep.load)));
+    if (ep.load == ElectrodeLoad::SshiAc) { // the resistor stays: inv_beta
+      base.ac = base.sshi = true;
+      base.inversion = ep.inversion;
+      if (ep.resolved_switch()) set_switch_loop(base, ep);
+    }
     if (ep.has_bridge()) {
       base.rectifier = true;
-      base.sshi = ep.load == ElectrodeLoad::Sshi;
+      base.sshi = ep.is_sshi();
+      base.series = ep.load == ElectrodeLoad::SeriesSshi;
       base.sece = ep.load == ElectrodeLoad::Sece;
       base.inversion = base.sshi ? ep.inversion : 0.0;
       base.inv_beta = 0.0; // no resistor across the electrode: the bridge is its load
@@ -252,6 +273,8 @@ void Beam::build_circuits() {
   for (BeamCircuit& c : circuits_)
     if (c.switch_omega > 0) c.isw = L.isw + n_switch++;
   L.n_switch = n_switch;
+  L.n_switching = static_cast<int>(
+      std::count_if(circuits_.begin(), circuits_.end(), [](const BeamCircuit& c) { return c.switching(); }));
   L.size = L.isw + n_switch;
   bridge_mode_.assign(circuits_.size(), 0);
 
@@ -309,8 +332,8 @@ void Beam::compute_forces(BeamKinematics& kin, const double* y) const {
     const BeamCircuit& bc = circuits_[c];
     kin.cvolt[c] = bc.segment ? y[bc.volt] : y[bc.q] - bc.alpha_sqrt_k * kin.lambda[bc.taps[0].node];
     kin.cvdc[c] = bc.rectifier ? y[bc.vdc] : 0.0;
-    kin.cdiode[c] = bc.rectifier ? diode_current(static_cast<int>(c), kin) : 0.0;
     kin.cswitch[c] = bc.resolved() ? y[bc.isw] : 0.0;
+    kin.cdiode[c] = bc.rectifier ? diode_current(static_cast<int>(c), kin) : 0.0;
   }
   for (std::size_t i = 0; i < curv_.size(); ++i) {
     // The moment's piezoelectric part; a fully covered node's share is exactly 1, so the
@@ -423,11 +446,22 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
       // current -Q' (per length of electrode) charges C_s through the bridge.
       // A closed resolved switch (m = +-2): the loop's current j drains the charge, the
       // bridge blocks; j is held at 0 (j' = 0) while the switch is open.
+      // Series SSHI: the bridge conducts the closed loop's current, which rings about the
+      // rail; open, the electrode is open-circuited.
       const int m = bridge_mode_[c];
       const int s = conduction(m);
       const double j = bc.resolved() ? y[bc.isw] : 0.0;
       r[bc.q] = s == 0 ? yp[bc.q] + j : v - s * (y[bc.vdc] + bc.bridge_drop);
-      r[bc.vdc] = bc.gamma * yp[bc.vdc] + y[bc.vdc] * bc.inv_beta_load + s * yp[bc.q];
+      r[bc.vdc] = bc.gamma * yp[bc.vdc] + y[bc.vdc] * bc.inv_beta_load + bridge_sign(bc, m) * yp[bc.q];
+      if (bc.resolved())
+        r[bc.isw] = std::abs(m) == 2
+                        ? yp[bc.isw] - switch_drive(bc, v - switch_rail(bc, m, y[bc.vdc]), j)
+                        : yp[bc.isw];
+    } else if (bc.ac) {
+      // SSHI on the resistor: a closed loop's current j drains the charge beside it.
+      const int m = bridge_mode_[c];
+      const double j = bc.resolved() ? y[bc.isw] : 0.0;
+      r[bc.q] = yp[bc.q] + v * bc.inv_beta + j;
       if (bc.resolved())
         r[bc.isw] = std::abs(m) == 2 ? yp[bc.isw] - switch_drive(bc, v, j) : yp[bc.isw];
     } else {
@@ -457,6 +491,7 @@ double Beam::diode_loss(int c, const BeamKinematics& kin) const {
 
 double Beam::diode_current(int c, const BeamKinematics& kin) const {
   const BeamCircuit& bc = circuits_[c];
+  if (bc.series) return bridge_sign(bc, bridge_mode_[c]) * kin.cswitch[c]; // the loop's
   const int m = conduction(bridge_mode_[c]);
   if (m == 0) return 0.0;
   // From the conducting equations: V_dc' = -(V_dc/beta_L + s alpha_sqrt_k Theta'/l) / (1 + gamma) and
@@ -646,11 +681,13 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
       Jm.add(c.q, c.volt, m == 0 ? 0.0 : 1.0);
       Jm.add(c.q, c.vdc, m == 0 ? 0.0 : -double(m));
       Jm.add(c.vdc, c.vdc, cj * c.gamma + c.inv_beta_load);
-      Jm.add(c.vdc, c.q, m * cj);
+      Jm.add(c.vdc, c.q, bridge_sign(c, mode) * cj);
       if (c.resolved()) {
+        const double w2 = c.switch_omega * c.switch_omega;
         Jm.add(c.q, c.isw, closed ? 1.0 : 0.0);
         Jm.add(c.isw, c.isw, cj + (closed ? 2.0 * c.switch_zeta * c.switch_omega : 0.0));
-        Jm.add(c.isw, c.volt, closed ? -c.switch_omega * c.switch_omega : 0.0);
+        Jm.add(c.isw, c.volt, closed ? -w2 : 0.0);
+        Jm.add(c.isw, c.vdc, closed && c.series ? w2 * (mode / 2) : 0.0);
       }
       Jm.add(c.volt, c.volt, 1.0);
       Jm.add(c.volt, c.q, -1.0);
@@ -659,9 +696,15 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
       continue;
     }
     if (c.segment) {
-      // Q' + V/beta + omega0_sq phi, phi' - V, V - Q + alpha_sqrt_k Theta/l
+      // Q' + V/beta + omega0_sq phi (+ j), phi' - V, V - Q + alpha_sqrt_k Theta/l
       Jm.add(c.q, c.q, cj);
       Jm.add(c.q, c.volt, c.inv_beta);
+      if (c.resolved()) { // SSHI on the resistor
+        const bool closed = std::abs(bridge_mode_[&c - circuits_.data()]) == 2;
+        Jm.add(c.q, c.isw, closed ? 1.0 : 0.0);
+        Jm.add(c.isw, c.isw, cj + (closed ? 2.0 * c.switch_zeta * c.switch_omega : 0.0));
+        Jm.add(c.isw, c.volt, closed ? -c.switch_omega * c.switch_omega : 0.0);
+      }
       if (c.inductor) {
         Jm.add(c.q, c.phi, c.omega0_sq);
         Jm.add(c.phi, c.phi, cj);
@@ -773,7 +816,7 @@ double Beam::resistor_power(const BeamKinematics& kin) const {
       p += bc.length * (kin.cvdc[c] * kin.cvdc[c] * bc.inv_beta_load + diode_loss(c, kin)) +
            switch_loss_rate(bc, kin.cswitch[c]);
     else
-      p += bc.length * kin.cvolt[c] * kin.cvolt[c] * bc.inv_beta;
+      p += bc.length * kin.cvolt[c] * kin.cvolt[c] * bc.inv_beta + switch_loss_rate(bc, kin.cswitch[c]);
   }
   return p;
 }
@@ -797,13 +840,14 @@ std::vector<double> Beam::electrode_values(const BeamKinematics& kin, const doub
   std::vector<double> v;
   for (std::size_t e = 0; e < out.size(); ++e) {
     v.insert(v.end(), {out[e].voltage, out[e].current, out[e].power});
-    if (!circuit_.electrodes[e].has_bridge()) continue;
+    if (!circuit_.electrodes[e].has_bridge() && !circuit_.electrodes[e].resolved_switch()) continue;
     for (std::size_t c = 0; c < circuits_.size(); ++c) {
       const BeamCircuit& bc = circuits_[c];
       if (bc.electrode != static_cast<int>(e)) continue;
       const double vdc = kin.cvdc[c];
-      v.insert(v.end(), {vdc, bc.length * vdc * vdc * bc.inv_beta_load,
-                         0.5 * bc.length * bc.gamma * vdc * vdc, bc.length * diode_loss(c, kin)});
+      if (bc.rectifier)
+        v.insert(v.end(), {vdc, bc.length * vdc * vdc * bc.inv_beta_load,
+                           0.5 * bc.length * bc.gamma * vdc * vdc, bc.length * diode_loss(c, kin)});
       if (bc.resolved()) v.push_back(bc.length * kin.cswitch[c]);
     }
   }
@@ -814,7 +858,7 @@ void Beam::bridge_roots(const BeamKinematics& kin, double* g) const {
   int k = 0;
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
-    if (!bc.rectifier) continue;
+    if (!bc.switching()) continue;
     const double v = kin.cvolt[c], lim = kin.cvdc[c] + bc.bridge_drop;
     // A blocking bridge's roots sit a hair (1e-12 of the scale) beyond the threshold, so a
     // bridge that has just stopped conducting, or starts at V = V_dc = 0, is not at a root.
@@ -830,13 +874,16 @@ void Beam::bridge_roots(const BeamKinematics& kin, double* g) const {
       const double jeps = 1e-12 * (1.0 + bc.switch_omega * std::abs(v));
       const int s = m / 2;
       g[k++] = bc.sshi ? s * kin.cswitch[c] + jeps : s * v + eps;
-      // SSHI: V reaching the opposite rail -s (V_dc + 2 V_f) while the loop still rings.
-      g[k++] = bc.sshi ? s * v + lim + eps : 1.0;
-    } else if (bc.sece) {
+      // Parallel SSHI on the bridge: V reaching the opposite rail -s (V_dc + 2 V_f) while
+      // the loop still rings (series SSHI rings about the rail; on a resistor, no rail).
+      g[k++] = bc.sshi && !bc.driver_triggered() ? s * v + lim + eps : 1.0;
+    } else if (bc.driver_triggered()) {
       // The extrema of Theta: with Q held, V' = -alpha sqrt(K*) Theta'/l, and V restarts
       // from 0 at each extraction, so each is a maximum of |V|. The root is the mechanical
       // rate, which the extraction's jump of V and Q leaves alone (a root on V V' would
       // sit at 0 right after each extraction and chatter on the integrator's noise).
+      // Series SSHI's open electrode likewise; on a resistor, the classic trigger of SSHI
+      // at the motion's extrema.
       g[k++] = bc.alpha_sqrt_k * segment_mean_curvature_rate(bc, kin);
       g[k++] = 1.0;
     } else if (bridge_mode_[c] == 0) {
@@ -852,12 +899,12 @@ void Beam::bridge_roots(const BeamKinematics& kin, double* g) const {
 std::vector<int> Beam::bridge_root_directions() const {
   std::vector<int> d;
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
-    if (!circuits_[c].rectifier) continue;
+    if (!circuits_[c].switching()) continue;
     if (circuits_[c].shockley)
       d.insert(d.end(), {0, 0});
     else if (std::abs(bridge_mode_[c]) == 2)
       d.insert(d.end(), {-1, -1}); // the closed switch's current (voltage) through 0; the rail
-    else if (circuits_[c].sece)
+    else if (circuits_[c].driver_triggered())
       d.insert(d.end(), {0, 0}); // Theta at a maximum or a minimum
     else if (bridge_mode_[c] == 0)
       d.insert(d.end(), {+1, -1}); // V rising through V_dc + 2V_f, falling through -(...)
@@ -872,10 +919,10 @@ void Beam::set_bridge_modes(const std::vector<int>& modes) const {
     throw std::invalid_argument(fmt::format("set_bridge_modes: {} modes for {} circuits",
                                             modes.size(), bridge_mode_.size()));
   for (std::size_t c = 0; c < modes.size(); ++c)
-    if (std::abs(modes[c]) > 2 || (modes[c] != 0 && !circuits_[c].rectifier) ||
+    if (std::abs(modes[c]) > 2 || (modes[c] != 0 && !circuits_[c].switching()) ||
         (std::abs(modes[c]) == 2 && !circuits_[c].resolved()) ||
         (modes[c] != 0 && circuits_[c].shockley) ||
-        (std::abs(modes[c]) == 1 && circuits_[c].sece))
+        (std::abs(modes[c]) == 1 && circuits_[c].driver_triggered()))
       throw std::invalid_argument(
           fmt::format("set_bridge_modes: mode {} for circuit {}", modes[c], c));
   bridge_mode_ = modes;
@@ -889,14 +936,19 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
   std::vector<char> jump(circuits_.size(), 0);
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
-    if (!bc.rectifier) continue;
+    if (!bc.switching()) continue;
     const int r0 = roots_found[k], r1 = roots_found[k + 1];
     k += 2;
     int& m = bridge_mode_[c];
     if (std::abs(m) == 2) {
       if (r0 == 0 && r1 == 0) continue;
-      const double v = y[bc.volt], lim = y[bc.vdc] + bc.bridge_drop;
-      if (r0 == 0) {
+      const double v = y[bc.volt], lim = bc.rectifier ? y[bc.vdc] + bc.bridge_drop : 0.0;
+      if (bc.driver_triggered() && bc.sshi) {
+        // Series SSHI, SSHI on a resistor: the loop's current has rung back to zero (the
+        // bridge blocks it in series); its leftover is the root tolerance's.
+        open_switch(c, y, dissipated, false);
+        m = 0;
+      } else if (r0 == 0) {
         // The voltage has rung to the opposite rail before the current ended: the loop's
         // current commutates into the bridge, which conducts from here (SSHI only).
         open_switch(c, y, nullptr, true);
@@ -911,15 +963,16 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
           jump[c] = 2;
         }
       }
-    } else if (bc.sece) {
+    } else if (bc.driver_triggered()) {
       if (r0 == 0) continue;
       const double v = y[bc.volt];
+      // Series SSHI: the bridge conducts only for |V| beyond its rail.
+      const bool fires = bc.series ? std::abs(v) > y[bc.vdc] + bc.bridge_drop : v != 0.0;
+      if (!fires) continue;
       if (!bc.resolved())
         jump[c] = 1;
-      else if (v != 0.0)
-        m = v > 0 ? 2 : -2; // close the flyback's primary on the electrode
       else
-        continue;
+        m = v > 0 ? 2 : -2; // close the switch (SECE: the flyback's primary) on the electrode
     } else if (m == 0 && r0 != 0) {
       m = +1;
     } else if (m == 0 && r1 != 0) {
@@ -946,20 +999,23 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
   evaluate(t, y.data(), kin);
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
-    if (!bc.rectifier) continue;
+    if (!bc.switching()) continue;
     if (bc.shockley) continue; // no switching: IDA's own state is consistent
     const int mode = bridge_mode_[c];
     const int m = conduction(mode);
-    const double vdc = y[bc.vdc];
+    const double vdc = bc.rectifier ? y[bc.vdc] : 0.0;
     const double th = bc.alpha_sqrt_k * segment_mean_curvature_rate(bc, kin);
     if (bc.resolved()) {
       const bool closed = std::abs(mode) == 2;
       if (!closed) y[bc.isw] = 0.0;
-      yp[bc.isw] = closed ? switch_drive(bc, y[bc.volt], y[bc.isw]) : 0.0;
+      yp[bc.isw] = closed ? switch_drive(bc, y[bc.volt] - switch_rail(bc, mode, vdc), y[bc.isw]) : 0.0;
     }
-    if (m == 0) {
-      yp[bc.q] = bc.resolved() ? -y[bc.isw] : 0.0;
-      yp[bc.vdc] = -vdc * bc.inv_beta_load / bc.gamma;
+    const double j = bc.resolved() ? y[bc.isw] : 0.0;
+    if (bc.ac) {
+      yp[bc.q] = -y[bc.volt] * bc.inv_beta - j;
+    } else if (m == 0) {
+      yp[bc.q] = -j;
+      yp[bc.vdc] = (bridge_sign(bc, mode) * j - vdc * bc.inv_beta_load) / bc.gamma;
     } else {
       const double v = m * (vdc + bc.bridge_drop);
       y[bc.volt] = v;
@@ -1030,7 +1086,7 @@ std::vector<Beam::ElectrodeOutput> Beam::electrode_outputs(const BeamKinematics&
     // the current out of the electrode: the resistor's, or the bridge's (signed)
     const double v = kin.cvolt[c];
     const double i = bc.shockley    ? bc.length * shockley_current(bc, v, kin.cvdc[c])
-                     : bc.rectifier ? bc.length * bridge_mode_[c] * kin.cdiode[c]
+                     : bc.rectifier ? bc.length * bridge_sign(bc, bridge_mode_[c]) * kin.cdiode[c]
                                     : bc.length * v * bc.inv_beta;
     o.current += i;
     o.power += v * i;
@@ -1195,6 +1251,7 @@ void Beam::consistent_state(double t, std::vector<Vec2> X, std::vector<Vec2> V,
   for (std::size_t c = 0; c < circuits_.size(); ++c) {
     const BeamCircuit& bc = circuits_[c];
     const double ph = bc.inductor ? y[bc.phi] : 0.0;
+    if (bc.ac) bridge_mode_[c] = 0; // the switch starts open
     if (bc.rectifier) { // starts blocking with C_s empty: no current, V_dc' = 0
       bridge_mode_[c] = 0;
       yp[bc.q] = 0.0;

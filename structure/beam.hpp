@@ -61,6 +61,7 @@ struct BeamLayout {
   int volt = 0; ///< first segment-electrode voltage (algebraic)
   int vdc = 0;  ///< first rectifier's storage-capacitor voltage
   int n_rectifier = 0; ///< segment electrodes that feed a diode bridge
+  int n_switching = 0; ///< circuits with modes and roots: the bridges and the SSHIs on a resistor
   int isw = 0;         ///< first resolved switching loop's current
   int n_switch = 0;    ///< SSHI/SECE electrodes with a resolved switching loop
   int size = 0;
@@ -94,7 +95,10 @@ struct BeamCircuit {
   /// The bridge's interface: sshi inverts V to -inversion V when a conduction ends (the
   /// voltage's extremum); sece never conducts, and at each extremum of V moves the
   /// electrode's energy into C_s and leaves V = 0 (docs/circuits.md).
-  bool sshi = false, sece = false;
+  /// series: series SSHI, the bridge behind the switching loop (it conducts only while
+  /// the switch is closed, and the loop rings about its rail). ac: parallel SSHI on the
+  /// resistor inv_beta (no bridge, rectifier false): inverted at each extremum of Theta.
+  bool sshi = false, sece = false, series = false, ac = false;
   double inversion = 0;
   int vdc = -1;
   /// A resolved switching loop (switching_time > 0): its current j (per length of
@@ -109,6 +113,10 @@ struct BeamCircuit {
   bool shockley = false;
   double sat_current = 0, diode_u = 0;
   bool resolved() const { return isw >= 0; }
+  /// Has modes and roots (bridge_mode): a bridge, or an SSHI on its resistor.
+  bool switching() const { return rectifier || ac; }
+  /// Switched at the extrema of Theta (the driver): SECE, series SSHI, SSHI on a resistor.
+  bool driver_triggered() const { return sece || series || ac; }
 };
 
 /// Everything derived from (t, y) that residual, Jacobian and diagnostics share.
@@ -238,9 +246,11 @@ public:
   /// Throws std::invalid_argument for a wrong size or a mode outside {-1, 0, 1} (and +-2
   /// for a resolved switch).
   void set_bridge_modes(const std::vector<int>& modes) const;
-  /// Root functions of the switchings, two per rectifier (a blocking bridge: V reaching
-  /// +-(V_dc + 2 V_f); a conducting one: its diode current reaching 0, and a constant).
-  int n_roots() const { return 2 * layout_.n_rectifier; }
+  /// Root functions of the switchings, two per switching circuit (a blocking bridge: V
+  /// reaching +-(V_dc + 2 V_f); a conducting one: its diode current reaching 0, and a
+  /// constant; an open switch triggered by the driver: Theta' = 0; a closed one: its
+  /// current ringing back to 0).
+  int n_roots() const { return 2 * layout_.n_switching; }
   void bridge_roots(const BeamKinematics& kin, double* g) const;
   /// Directions of those roots in the present modes (for IDASetRootDirection).
   std::vector<int> bridge_root_directions() const;

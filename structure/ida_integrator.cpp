@@ -1,5 +1,6 @@
 #include "ida_integrator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <fmt/format.h>
@@ -156,8 +157,12 @@ void IdaIntegrator::handle_event(double t) {
   std::vector<double> yp(N_VGetArrayPointer(yp_.get()),
                          N_VGetArrayPointer(yp_.get()) + L.size);
   double lost = 0.0; // an SSHI inversion's loss in its switching loop
-  if (beam_.switch_bridges(t, found.data(), y, yp, kin_, &lost) == 0) return;
-  ++events_;
+  // A root that switches nothing (series SSHI's extremum inside its rails) still restarts
+  // IDA there: the root function sits at zero and IDA refuses to step off a root it has
+  // returned if it is still zero a hair later (a flat extremum).
+  const int switched = beam_.switch_bridges(t, found.data(), y, yp, kin_, &lost);
+  if (switched == 0 && std::none_of(found.begin(), found.end(), [](int f) { return f != 0; })) return;
+  if (switched > 0) ++events_;
   // IDAReInit restarts the BDF history (order 1) at the consistent state and zeroes the
   // counters: keep them, and the quadratures' values, across it.
   const SolverStats now = stats();

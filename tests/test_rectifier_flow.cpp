@@ -202,8 +202,13 @@ TEST_SUITE("rectifier_flow" * piezoflag::testing::validation) {
     // A resolved SSHI switch (switching_time = 0.2: long, so that a checkpoint falls
     // inside an inversion) holds the loop's current as a state and its mode (+-2) as the
     // bridges' do: a restart that lost either would end the inversion at once.
-    const TempDir tmp("switched_flow_mid_inversion");
-    std::vector<std::string> set = {"electrode.0.load=\"sshi\"", "electrode.0.storage=0.5",
+    // Series SSHI (its loop through the bridge into C_s = 2 C_e, closed for about 0.16)
+    // likewise.
+    for (const char* load : {"sshi", "series_sshi"}) {
+    INFO(std::string(load));
+    const TempDir tmp(std::string("switched_flow_mid_inversion_") + load);
+    std::vector<std::string> set = {std::string("electrode.0.load=\"") + load + "\"",
+                                    std::string("electrode.0.storage=") + (load == std::string("sshi") ? "0.5" : "2"),
                                     "electrode.0.load_beta=0.3", "electrode.0.inversion=0.7",
                                     "electrode.0.switching_time=0.2", "run.field_dt=0.2",
                                     "run.t_end=0.8"};
@@ -235,6 +240,7 @@ TEST_SUITE("rectifier_flow" * piezoflag::testing::validation) {
     CHECK(a.find("e1_isw") != std::string::npos);
     CHECK(a.size() > 1000);
     CHECK(a == b);
+    }
   }
 
   TEST_CASE("an instantaneous switch in a flow is warned about, a resolved one is not") {

@@ -52,6 +52,22 @@ Params interface_case(ElectrodeLoad load, double omega, double alpha, double sto
 
 enum Col { kV = 0, kI, kP, kVdc, kPdc, kEstore, kPdiode };
 
+/// Parallel SSHI on a resistor R (tau = R C_e) under the source I0 sin(omega t), inverted
+/// at each extremum of the motion (the source's zeros). Per length (i0 = I0 / l) the
+/// voltage is the RC's steady response B sin(omega t) - B omega tau cos(omega t), B = i0
+/// tau / (1 + (omega tau)^2), plus a free decay D e^{-t/tau} restarted at each inversion.
+/// At t = 0 (the source rising through 0) V jumps from -X to gamma X; the decay then
+/// starts at D = gamma X + B omega tau, and periodicity, X = D E - B omega tau with E =
+/// e^{-pi/(omega tau)}, gives X = B omega tau (1 + E) / (1 - gamma E). Over a half period
+/// the cross term of V^2 integrates to zero exactly, so P = (l / tau)(omega / pi)
+/// [B^2 (1 + (omega tau)^2) pi / (2 omega) + D^2 tau (1 - E^2) / 2].
+double sshi_ac_power(double I0, double w, double l, double beta, double gamma) {
+  const double tau = beta, wt = w * tau, i0 = I0 / l;
+  const double B = i0 * tau / (1 + wt * wt), E = std::exp(-kPi / wt);
+  const double X = B * wt * (1 + E) / (1 - gamma * E), D = gamma * X + B * wt;
+  return (l / tau) * (w / kPi) * (B * B * (1 + wt * wt) * kPi / (2 * w) + D * D * tau * (1 - E * E) / 2);
+}
+
 /// The constant-amplitude closed forms (C_s >> C_e, V_dc constant, ideal diodes): per
 /// half period the source delivers 2 I0/omega of charge.
 ///   standard: 2 C_e V_dc of it swings the electrode from -V_dc to V_dc;
@@ -65,6 +81,12 @@ double theory_power(const Params& p) {
   const double w = p.flag.heave.omega, l = e.span[1] - e.span[0], RL = e.load_beta / l;
   const double I0 = piezoflag::testing::heave_source_current(p);
   if (e.load == ElectrodeLoad::Sece) return 2 * I0 * I0 / (kPi * w * l);
+  if (e.load == ElectrodeLoad::SeriesSshi) {
+    const double g = e.inversion, k = RL * l * (2 * w / kPi) * (1 + g) / (1 - g);
+    const double vdc = k / (1 + k) * (I0 / (w * l) - 2 * e.diode_drop);
+    return vdc * vdc / RL;
+  }
+  if (e.load == ElectrodeLoad::SshiAc) return sshi_ac_power(I0, w, l, e.beta, e.inversion);
   const double g = e.load == ElectrodeLoad::Sshi ? e.inversion : -1.0;
   const double vdc = 2 * RL * I0 / (kPi + w * l * RL * (1 - g));
   return vdc * vdc / RL;
@@ -403,5 +425,200 @@ TEST_SUITE("shockley_bridge" * piezoflag::testing::unit) {
     CHECK(error_of("load = \"rectifier\"\nthermal_voltage = 0.0\n").find("electrode[0].thermal_voltage") != std::string::npos);
     CHECK(error_of("load = \"rectifier\"\nsaturation_current = -1.0\n").find("saturation_current") != std::string::npos);
     CHECK(error_of("load = \"rectifier\"\ndiode = \"zener\"\n").find("diode") != std::string::npos);
+  }
+}
+
+// Series SSHI and SSHI on a resistor: triggered at the extrema of the motion, resolved.
+
+namespace {
+
+/// The resistor's energy rate over the last `periods` periods (e<k>_p, the trapezoid rule
+/// on the samples: sample_dt must resolve the on-time).
+double resistor_power(const RunOutput& out, double omega, int periods) {
+  const double t1 = out.samples.back().t, t0 = t1 - periods * 2 * kPi / omega;
+  double work = 0, ta = 0;
+  const Sample* prev = nullptr;
+  for (const Sample& s : out.samples) {
+    if (s.t < t0 - 1e-9) continue;
+    if (prev)
+      work += 0.5 * (s.t - prev->t) * (s.extra[kP] + prev->extra[kP]);
+    else
+      ta = s.t;
+    prev = &s;
+  }
+  return work / (prev->t - ta);
+}
+
+/// The weak-coupling heave scene of an SSHI on a resistor R C_e = tau, on-time t_sw: the
+/// resistor's power over the last 4 of 20 periods, from the harmonic start.
+double sshi_ac_run(double omega, double tau, double gamma, double t_sw, double* theory = nullptr) {
+  Params p = interface_case(ElectrodeLoad::SshiAc, omega, 0.02, 1.0, 1.0, gamma);
+  p.circuit.electrodes[0].beta = tau;
+  p.circuit.electrodes[0].switching_time = t_sw;
+  p.run.t_end = 20 * 2 * kPi / omega;
+  p.run.sample_dt = std::min(p.run.sample_dt, t_sw / 8); // the ring's V^2 on the samples
+  const InitialState st = uncoupled_harmonic_start(p);
+  const RunOutput out = simulate(p, &st);
+  REQUIRE(out.status == "complete");
+  CHECK(validation::max_constraint_error(out) < p.solver.rtol);
+  // one closing and one opening per half period (the harmonic start's first one included)
+  CHECK(out.stats.events == 2 * 2 * 20);
+  if (theory) *theory = sshi_ac_power(piezoflag::testing::heave_source_current(p), omega, 1.0, tau, gamma);
+  return resistor_power(out, omega, 4);
+}
+
+/// Series SSHI's optimum load: R_L C_e = pi (1 - gamma) / (2 omega (1 + gamma)).
+double series_optimum_load_beta(double omega, double gamma) {
+  return kPi * (1 - gamma) / (2 * omega * (1 + gamma));
+}
+
+} // namespace
+
+TEST_SUITE("sshi_variants" * piezoflag::testing::unit) {
+  TEST_CASE("series SSHI and SSHI on a resistor: bad descriptions are input errors naming the key") {
+    const std::string base = R"(
+[flag]
+n_segments = 20
+ends = "clamped-free"
+[flag.heave]
+amplitude = 0.001
+omega = 10.0
+[[electrode]]
+span = [0.0, 1.0]
+kind = "segment"
+)";
+    auto error_of = [&](const std::string& extra) {
+      try {
+        parse_case(base + extra, "case.toml");
+      } catch (const InputError& e) {
+        return std::string(e.what());
+      }
+      return std::string();
+    };
+    // Triggered by the motion: an instantaneous jump's ringing would refire the trigger.
+    for (const char* load : {"series_sshi", "sshi_ac"}) {
+      const std::string l = std::string("load = \"") + load + "\"\n";
+      INFO(std::string(load));
+      const std::string e0 = error_of(l);
+      CHECK(e0.find("electrode[0].switching_time = 0") != std::string::npos);
+      CHECK(e0.find("0 < switching_time <= 1") != std::string::npos);
+      CHECK(error_of(l + "switching_time = 0.02\n").empty());
+      CHECK(error_of(l + "switching_time = 0.02\ninversion = 0.0\n").find("electrode[0].inversion") != std::string::npos);
+      CHECK(error_of(l + "switching_time = 0.02\nomega0 = 1.0\n").find("electrode[0].omega0") != std::string::npos);
+      CHECK(error_of(l + "switching_time = 0.02\n[solver]\nmethod = \"fixed_step\"\n").find("solver.method") != std::string::npos);
+    }
+    CHECK(error_of("load = \"sshi_ac\"\nswitching_time = 0.02\ndiode_drop = 0.1\n").find("electrode[0].diode_drop") != std::string::npos);
+    CHECK(error_of("load = \"series_sshi\"\nswitching_time = 0.02\ndiode_drop = 0.1\n").empty());
+    std::string c2 = base;
+    c2.replace(c2.find("\"segment\""), 9, "\"continuous\"");
+    try {
+      parse_case(c2 + "load = \"sshi_ac\"\nswitching_time = 0.02\n", "case.toml");
+      FAIL("a continuous electrode with sshi_ac was accepted");
+    } catch (const InputError& e) {
+      CHECK(std::string(e.what()).find("segment") != std::string::npos);
+    }
+  }
+
+  TEST_CASE("series SSHI and SSHI on a resistor keep the energy balance") {
+    // As the parallel interfaces' balance test: from rest at omega = 20, on [0.25, 1],
+    // rtol 1e-8 (the integrator's defect ~rtol^(2/3) = 5e-6, bound 2e-5). The loop's
+    // inductor energy is in e_elec, its resistor's loss in w_r with the load's and (series)
+    // the diodes' drop.
+    for (ElectrodeLoad load : {ElectrodeLoad::SeriesSshi, ElectrodeLoad::SshiAc}) {
+      Params p = interface_case(load, 20.0, 0.3, 1.0, 0.2, 0.7);
+      p.circuit.electrodes[0].span = {0.25, 1.0};
+      p.circuit.electrodes[0].switching_time = 0.01;
+      p.circuit.electrodes[0].beta = 0.1;
+      if (load == ElectrodeLoad::SeriesSshi) p.circuit.electrodes[0].diode_drop = 1e-5;
+      p.run.t_end = 4.0;
+      p.solver.rtol = 1e-8;
+      p.solver.atol = 1e-14;
+      const RunOutput out = simulate(p);
+      INFO(out.reason);
+      REQUIRE(out.status == "complete");
+      const double d = validation::energy_defect(out);
+      double top = 0; // V_dc (series) or the resistor's power (on a resistor)
+      for (const Sample& s : out.samples)
+        top = std::max(top, s.extra[load == ElectrodeLoad::SeriesSshi ? kVdc : kP]);
+      INFO(std::string(to_string(load)) << ": events " << out.stats.events << ", defect " << d);
+      CHECK(out.stats.events >= 2 * (2 * 4.0 * 20.0 / (2 * kPi) - 2));
+      CHECK(top > 0.0);
+      CHECK(d < 2e-5);
+      CHECK(validation::max_constraint_error(out) < p.solver.rtol);
+    }
+  }
+}
+
+TEST_SUITE("sshi_variants_validation" * piezoflag::testing::validation) {
+  TEST_CASE("series SSHI: delivered power against its closed form over a load sweep") {
+    // The closed form (C_s >> C_e, constant amplitude, ideal diodes): the switch closes at
+    // each extremum V_M of the open electrode; the loop rings about the rail V_dc + 2 V_f,
+    // V_M - V_r -> -gamma (V_M - V_r), moving (1 + gamma)(V_M - V_r) C_e into C_s. With V
+    // swinging by 2 V0 = 2 I0 / (omega C_e) between extrema, periodicity gives a charge
+    // 2 (1 + gamma)(V0 - V_r) C_e / (1 - gamma) per half period, so V_dc = k (V0 - 2 V_f) /
+    // (1 + k), k = 2 omega R_L C_e (1 + gamma) / (pi (1 - gamma)): the optimum is k = 1
+    // and the gain over the standard bridge's best is (1 + gamma) / (1 - gamma).
+    // The weak-coupling scene of the parallel interfaces (alpha = 0.02, omega = 10, C_s
+    // for a 2% ripple at the optimum), on-time T/320 (measured at the optimum: -0.0005%
+    // at T/80, +0.13% at T/320 from the closed form: the on-time's error is below the
+    // scene's own); tolerance 1%.
+    const double w = 10.0, T = 2 * kPi / w, std_opt = optimum_load_beta(w, -1.0);
+    for (double g : {0.5, 0.8}) {
+      const double opt = series_optimum_load_beta(w, g), cs = 100.0 * std_opt / opt;
+      std::vector<double> power;
+      for (double r : {0.5, 1.0, 2.0}) {
+        Params p = interface_case(ElectrodeLoad::SeriesSshi, w, 0.02, cs, r * opt, g);
+        p.circuit.electrodes[0].switching_time = T / 320;
+        p.run.t_end = 6 * r * opt * cs + 4 * T;
+        const InitialState st = uncoupled_harmonic_start(p);
+        const RunOutput out = simulate(p, &st);
+        REQUIRE(out.status == "complete");
+        const double th = theory_power(p), m = delivered_power(out, w, 4);
+        MESSAGE("series SSHI gamma " << g << " R/R_opt " << r << ": P " << m << ", closed form " << th
+                                     << " (" << (m / th - 1) * 100 << "%), gain over the standard's best "
+                                     << m / (std::pow(piezoflag::testing::heave_source_current(p), 2) / (2 * kPi * w)));
+        CHECK(std::abs(m / th - 1) < 0.01);
+        CHECK(validation::max_constraint_error(out) < p.solver.rtol);
+        power.push_back(m);
+      }
+      CHECK(power[1] > power[0]);
+      CHECK(power[1] > power[2]);
+    }
+  }
+
+  TEST_CASE("SSHI on a resistor: the closed form over a load sweep, and the on-time's first order") {
+    // The closed form (sshi_ac_power) is the instantaneous inversion at the motion's
+    // extrema. A finite on-time t_sw shifts the inversion from the drive's zero by O(t_sw)
+    // and rings V^2 through the resistor for t_sw: a first-order error. An independent
+    // solution of the circuit under a prescribed drive (scripts/sshi_ac_reference.py, an
+    // explicit ODE solver at rtol 1e-11, gamma 0.5, omega tau 2) gives +1.14%, +0.61%,
+    // +0.31%, +0.16% at T/80 to T/640: consecutive differences of order 0.85 and 0.93,
+    // still approaching 1. Here, on the weakly coupled beam (alpha 0.02), the load sweep
+    // at T/640 is within 1% of the closed form (the on-time's error plus the scene's own,
+    // 0.2% measured with an instantaneous jump before it was taken out), the observed
+    // orders are in [0.8, 1.2], and the Richardson limit 2 P(T/640) - P(T/320) is within
+    // 0.5% of the closed form.
+    const double w = 10.0, T = 2 * kPi / w;
+    for (double g : {0.5, 0.8})
+      for (double wt : {0.5, 2.0, 8.0}) {
+        double th = 0;
+        const double m = sshi_ac_run(w, wt / w, g, T / 640, &th);
+        MESSAGE("SSHI on a resistor gamma " << g << " omega tau " << wt << ": P " << m << ", closed form "
+                                            << th << " (" << (m / th - 1) * 100 << "%)");
+        CHECK(std::abs(m / th - 1) < 0.01);
+      }
+    std::vector<double> p;
+    double th = 0;
+    for (int n : {80, 160, 320, 640}) p.push_back(sshi_ac_run(w, 2.0 / w, 0.5, T / n, &th));
+    for (std::size_t k = 0; k < p.size(); ++k) MESSAGE("T/" << (80 << k) << ": " << (p[k] / th - 1) * 100 << "% off the closed form");
+    for (std::size_t k = 2; k < p.size(); ++k) {
+      const double order = std::log2((p[k - 2] - p[k - 1]) / (p[k - 1] - p[k]));
+      MESSAGE("observed order T/" << (80 << (k - 1)) << " -> T/" << (80 << k) << ": " << order);
+      CHECK(order > 0.8);
+      CHECK(order < 1.2);
+    }
+    const double limit = 2 * p[3] - p[2];
+    MESSAGE("Richardson limit " << (limit / th - 1) * 100 << "% off the closed form");
+    CHECK(std::abs(limit / th - 1) < 5e-3);
   }
 }

@@ -111,9 +111,11 @@ enum class ElectrodeKind { Continuous, Segment };
 ///            R_L C_e U / L); segment electrodes only (docs/circuits.md)
 /// What a segment electrode feeds: its RC/RLC circuit, or a full-wave bridge charging a
 /// storage capacitor across a DC load, alone (rectifier), with a synchronized inversion
-/// of the electrode's voltage at each of its extrema (sshi: parallel SSHI), or emptied into
-/// the storage at each extremum through an ideal flyback (sece).
-enum class ElectrodeLoad { Resistor, Rectifier, Sshi, Sece };
+/// of the electrode's voltage at each of its extrema (sshi: parallel SSHI), through a
+/// switch and inductor in series that close at each extremum (series_sshi), or emptied into
+/// the storage at each extremum through an ideal flyback (sece); or its resistor with a
+/// parallel SSHI inversion at each extremum of the driving motion (sshi_ac: no bridge).
+enum class ElectrodeLoad { Resistor, Rectifier, Sshi, Sece, SeriesSshi, SshiAc };
 
 /// The rectifier's diodes ([[electrode]] diode).
 ///  ideal     a switch with an optional constant forward drop (diode_drop): the bridge
@@ -137,20 +139,29 @@ struct ElectrodeParams {
   ElectrodeLoad load = ElectrodeLoad::Resistor;
   double storage = 100.0;   ///< rectifier: C_s / C_e (> 0)
   double load_beta = 1.0;   ///< rectifier: R_L C_e U / L (> 0)
-  double diode_drop = 0.0;  ///< rectifier, sshi: forward drop V_f of each diode (>= 0)
-  double inversion = 0.8;   ///< sshi: V -> -inversion V at each switching, in [0, 1)
-  /// sshi, sece: the switch's on-time (0 = an instantaneous jump). Finite: the switching
-  /// loop's current is a state while the switch is closed: half a ringing period of the
-  /// inversion loop (sshi) or a quarter period of the flyback's primary (sece).
+  double diode_drop = 0.0;  ///< rectifier, sshi, series_sshi: forward drop V_f of each diode (>= 0)
+  /// sshi, sshi_ac: V -> -inversion V at each switching; series_sshi: the loop's ringing
+  /// about the bridge's rail, V - V_r -> -inversion (V - V_r); in [0, 1)
+  double inversion = 0.8;
+  /// sshi, series_sshi, sshi_ac, sece: the switch's on-time (0 = an instantaneous jump).
+  /// Finite: the switching loop's current is a state while the switch is closed: half a
+  /// ringing period of the inversion loop (the SSHIs) or a quarter period of the flyback's
+  /// primary (sece).
   double switching_time = 0.0;
   DiodeModel diode = DiodeModel::Ideal; ///< rectifier: the diodes' law
   double saturation_current = 1e-9;     ///< shockley: I_s per length of electrode, in dQ/dt's units
   double thermal_voltage = 1e-3;        ///< shockley: n V_T, in the electrode voltage's units
   bool has_inductor() const { return load == ElectrodeLoad::Resistor && omega0 > 0.0; }
   bool is_rectifier() const { return load == ElectrodeLoad::Rectifier; }
-  /// The bridge, storage capacitor and DC load of rectifier, sshi and sece.
-  bool has_bridge() const { return load != ElectrodeLoad::Resistor; }
-  bool is_switched() const { return load == ElectrodeLoad::Sshi || load == ElectrodeLoad::Sece; }
+  /// The bridge, storage capacitor and DC load of rectifier, sshi, series_sshi and sece.
+  bool has_bridge() const { return load != ElectrodeLoad::Resistor && load != ElectrodeLoad::SshiAc; }
+  /// The synchronized switches: the three SSHIs and SECE.
+  bool is_switched() const {
+    return load == ElectrodeLoad::Sshi || load == ElectrodeLoad::Sece ||
+           load == ElectrodeLoad::SeriesSshi || load == ElectrodeLoad::SshiAc;
+  }
+  /// An SSHI inversion (parallel on the bridge or the resistor, or series).
+  bool is_sshi() const { return is_switched() && load != ElectrodeLoad::Sece; }
   /// The switching loop's current is resolved in time (switching_time > 0).
   bool resolved_switch() const { return is_switched() && switching_time > 0.0; }
 };

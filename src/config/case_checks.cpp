@@ -199,20 +199,26 @@ void check_electrode(const Section& e, const ElectrodeParams& el) {
     fail(fmt::format("{} = {} is out of range: allowed 0 <= s0 < s1 <= 1", e.full("span"),
                      pair_text(el.span)),
          e.source("span"));
-  if (el.has_bridge() && el.kind != ElectrodeKind::Segment)
-    fail(fmt::format("{} = \"{}\" needs {} = \"segment\" (here {}): one bridge per "
+  const bool interface = el.has_bridge() || el.is_switched();
+  if (interface && el.kind != ElectrodeKind::Segment)
+    fail(fmt::format("{} = \"{}\" needs {} = \"segment\" (here {}): one interface per "
                      "equipotential electrode",
                      e.full("load"), to_string(el.load), e.full("kind"),
                      string_text(to_string(el.kind))),
          e.source("load"));
-  if (el.has_bridge() && el.omega0 != 0.0)
-    fail(fmt::format("{} = {} is not allowed with {} = \"{}\": allowed 0 (the bridge "
-                     "feeds a capacitor, not an inductor)",
+  if (interface && el.omega0 != 0.0)
+    fail(fmt::format("{} = {} is not allowed with {} = \"{}\": allowed 0 (the interface "
+                     "feeds a capacitor or a resistor, not an inductor)",
                      e.full("omega0"), el.omega0, e.full("load"), to_string(el.load)),
          e.source("omega0"));
   if (el.load == ElectrodeLoad::Sece && el.diode_drop != 0.0)
     fail(fmt::format("{} = {} is not allowed with {} = \"sece\": allowed 0 (the extraction "
                      "is an ideal flyback: it has no diode drop)",
+                     e.full("diode_drop"), el.diode_drop, e.full("load")),
+         e.source("diode_drop"));
+  if (el.load == ElectrodeLoad::SshiAc && el.diode_drop != 0.0)
+    fail(fmt::format("{} = {} is not allowed with {} = \"sshi_ac\": allowed 0 (the "
+                     "resistor is fed without a bridge)",
                      e.full("diode_drop"), el.diode_drop, e.full("load")),
          e.source("diode_drop"));
   if (el.diode == DiodeModel::Shockley && el.load != ElectrodeLoad::Rectifier)
@@ -227,12 +233,19 @@ void check_electrode(const Section& e, const ElectrodeParams& el) {
                      e.full("diode_drop"), el.diode_drop, e.full("diode")),
          e.source("diode_drop"));
   if (el.switching_time > 0.0 && !el.is_switched())
-    fail(fmt::format("{} = {} is not allowed with {} = \"{}\": allowed 0 (only \"sshi\" and "
-                     "\"sece\" switch)",
+    fail(fmt::format("{} = {} is not allowed with {} = \"{}\": allowed 0 (only \"sshi\", "
+                     "\"series_sshi\", \"sshi_ac\" and \"sece\" switch)",
                      e.full("switching_time"), el.switching_time, e.full("load"),
                      to_string(el.load)),
          e.source("switching_time"));
-  if (el.resolved_switch() && el.load == ElectrodeLoad::Sshi && !(el.inversion > 0.0))
+  if ((el.load == ElectrodeLoad::SeriesSshi || el.load == ElectrodeLoad::SshiAc) &&
+      el.switching_time == 0.0)
+    fail(fmt::format("{} = 0 is not allowed with {} = \"{}\": allowed 0 < switching_time <= 1 "
+                     "(its switch is triggered by the motion, whose ringing after an "
+                     "instantaneous jump refires it; give the switch's on-time, e.g. 0.02)",
+                     e.full("switching_time"), e.full("load"), to_string(el.load)),
+         e.source("load"));
+  if (el.resolved_switch() && el.is_sshi() && !(el.inversion > 0.0))
     fail(fmt::format("{} = {} is not allowed with {} = {}: allowed 0 < inversion < 1 (a "
                      "resolved inversion rings through zero current; gamma = 0 is a "
                      "critically damped loop that never does)",

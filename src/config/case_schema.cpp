@@ -247,9 +247,13 @@ Table<ElectrodeParams> electrode_table() {
                  "resistor: the RC or RLC circuit of beta and omega0; rectifier: an ideal "
                  "full-wave diode bridge charging a storage capacitor that feeds a DC load; "
                  "sshi: the bridge with the electrode's voltage inverted at each of its "
-                 "extrema (parallel SSHI); sece: the electrode emptied into the storage at "
-                 "each extremum of its voltage (synchronous electric charge extraction) "
-                 "(segment electrodes; beta and omega0 unused by the last three)"),
+                 "extrema (parallel SSHI); series_sshi: the bridge behind a switch and "
+                 "inductor in series, closed at each extremum of the voltage (series SSHI); "
+                 "sece: the electrode emptied into the storage at each extremum of its "
+                 "voltage (synchronous electric charge extraction); sshi_ac: the resistor "
+                 "beta with the voltage inverted at each extremum of the motion (parallel "
+                 "SSHI without a bridge) (segment electrodes for all but resistor; beta and "
+                 "omega0 unused by the bridges)"),
           real("storage", &E::storage, scale_ratio(),
                "rectifier, sshi, sece: the storage capacitor C_s over the electrode's "
                "capacitance C_e"),
@@ -257,10 +261,12 @@ Table<ElectrodeParams> electrode_table() {
                "rectifier, sshi, sece: the DC load's time constant with the electrode, "
                "R_L C_e U / L"),
           real("diode_drop", &E::diode_drop, between(0, 1e6),
-               "rectifier, sshi: forward voltage drop of each diode (two conduct at a time)"),
+               "rectifier, sshi, series_sshi: forward voltage drop of each diode (two conduct "
+               "at a time)"),
           real("inversion", &E::inversion, from_below(0, 1),
-               "sshi: the inversion factor gamma, V -> -gamma V at each switching "
-               "(exp(-pi / (2 Q)) for a switching loop of quality factor Q)"),
+               "sshi, sshi_ac: the inversion factor gamma, V -> -gamma V at each switching; "
+               "series_sshi: the loop's ringing about the bridge's rail V_r, V - V_r -> "
+               "-gamma (V - V_r) (exp(-pi / (2 Q)) for a switching loop of quality factor Q)"),
           choice("diode", &E::diode,
                  "rectifier: the diodes' law; ideal: a switch with the constant forward "
                  "drop diode_drop (switchings at IDA roots); shockley: the exponential law "
@@ -272,7 +278,8 @@ Table<ElectrodeParams> electrode_table() {
                "shockley: each diode's n V_T (ideality factor times thermal voltage), in the "
                "units of the electrode's voltage"),
           real("switching_time", &E::switching_time, between(0, 1),
-               "sshi, sece: the switch's on-time in units of L / U; 0 = an instantaneous "
+               "sshi, series_sshi, sshi_ac, sece: the switch's on-time in units of L / U; 0 = "
+               "an instantaneous "
                "jump of the voltage, > 0 = the switching loop's current resolved in time "
                "(half a ringing period of the inversion loop, a quarter period of the "
                "flyback's primary)"),

@@ -203,7 +203,7 @@ std::vector<std::string> stability_warnings(const Params& p) {
   // coupling diverged (docs/circuits.md "Interfaces in the flow").
   for (std::size_t e = 0; e < p.circuit.electrodes.size(); ++e) {
     const ElectrodeParams& el = p.circuit.electrodes[e];
-    if (el.has_bridge() && el.is_switched() && el.switching_time == 0.0)
+    if (el.is_switched() && el.switching_time == 0.0)
       w.push_back(fmt::format(
           "stability edge: electrode[{}].load = \"{}\" switches instantaneously "
           "(electrode[{}].switching_time = 0): each jump of its voltage rings the flag's top "

@@ -48,7 +48,9 @@ constexpr std::array kElectrodeLoads{
     EnumName<ElectrodeLoad>{"resistor", ElectrodeLoad::Resistor},
     EnumName<ElectrodeLoad>{"rectifier", ElectrodeLoad::Rectifier},
     EnumName<ElectrodeLoad>{"sshi", ElectrodeLoad::Sshi},
-    EnumName<ElectrodeLoad>{"sece", ElectrodeLoad::Sece}};
+    EnumName<ElectrodeLoad>{"sece", ElectrodeLoad::Sece},
+    EnumName<ElectrodeLoad>{"series_sshi", ElectrodeLoad::SeriesSshi},
+    EnumName<ElectrodeLoad>{"sshi_ac", ElectrodeLoad::SshiAc}};
 constexpr std::array kDiodeModels{EnumName<DiodeModel>{"ideal", DiodeModel::Ideal},
                                   EnumName<DiodeModel>{"shockley", DiodeModel::Shockley}};
 
