@@ -215,6 +215,17 @@ TEST_SUITE("sshi_sece" * piezoflag::testing::unit) {
     CHECK(sshi.ripple == doctest::Approx(0.002).epsilon(1e-12).scale(0));
     // gamma = 0 (the voltage dumped to zero) already doubles the bridge's power.
     CHECK(bridge_design("sshi", 10.0, 100.0, 0.0).gain == doctest::Approx(2.0).scale(0));
+    // Series SSHI: R_L C_e = pi (1 - gamma) / (2 omega (1 + gamma)), gain (1 + gamma) /
+    // (1 - gamma), ripple pi / (omega R_L C_s) there.
+    const auto series = bridge_design("series_sshi", 10.0, 100.0, 0.8);
+    CHECK(series.load_beta_opt == doctest::Approx(kPi * 0.2 / (20.0 * 1.8)).epsilon(1e-12).scale(0));
+    CHECK(series.gain == doctest::Approx(9.0).epsilon(1e-12).scale(0));
+    CHECK(series.ripple == doctest::Approx(0.18).epsilon(1e-12).scale(0));
+    CHECK(series.inversion == 0.8);
+    CHECK(analysis::bridge_power_fraction("series_sshi", 0.5) == doctest::Approx(8.0 / 9.0).scale(0));
+    CHECK(analysis::bridge_resistance_si("series_sshi", 100.0, 1e-8, 0.5) ==
+          doctest::Approx(kPi * 0.5 / (2 * 100.0 * 1e-8 * 1.5)).epsilon(1e-12).scale(0));
+    CHECK_THROWS_AS(bridge_design("series_sshi", 10.0, 100.0, 1.0), std::invalid_argument);
     const auto sece = bridge_design("sece", 10.0, 100.0);
     CHECK(sece.gain == 4.0);
     CHECK(sece.load_beta_opt == 0.0);

@@ -97,12 +97,18 @@ namespace {
 /// The SSHI formulas' gamma of an interface: -1 for the standard bridge.
 double inversion_of(const std::string& interface, double inversion) {
   if (interface == "rectifier") return -1.0;
-  if (interface == "sshi") {
+  if (interface == "sshi" || interface == "series_sshi") {
     if (!(inversion >= 0 && inversion < 1))
-      throw std::invalid_argument("bridge_design: sshi needs 0 <= inversion < 1");
+      throw std::invalid_argument("bridge_design: " + interface + " needs 0 <= inversion < 1");
     return inversion;
   }
-  throw std::invalid_argument("bridge_design: interface must be rectifier, sshi or sece");
+  throw std::invalid_argument("bridge_design: interface must be rectifier, sshi, series_sshi or sece");
+}
+/// R_L C_e omega at the optimum: pi / (1 - gamma) for the parallel formulas (the standard
+/// bridge at gamma = -1), pi (1 - gamma) / (2 (1 + gamma)) for series SSHI.
+double optimum_load_omega(const std::string& interface, double inversion) {
+  const double g = inversion_of(interface, inversion);
+  return interface == "series_sshi" ? kPiRect * (1.0 - g) / (2.0 * (1.0 + g)) : kPiRect / (1.0 - g);
 }
 } // namespace
 
@@ -119,10 +125,11 @@ BridgeDesign bridge_design(const std::string& interface, double omega, double st
     return d;
   }
   const double g = inversion_of(interface, inversion);
-  d.inversion = interface == "sshi" ? g : 0.0;
-  d.load_beta_opt = kPiRect / (omega * (1.0 - g));
-  d.ripple = (1.0 - g) / storage;
-  d.gain = 2.0 / (1.0 - g);
+  const bool series = interface == "series_sshi";
+  d.inversion = interface == "rectifier" ? 0.0 : g;
+  d.load_beta_opt = optimum_load_omega(interface, inversion) / omega;
+  d.ripple = kPiRect / (omega * d.load_beta_opt * storage); // pi / (omega R_L C_s)
+  d.gain = series ? (1.0 + g) / (1.0 - g) : 2.0 / (1.0 - g);
   return d;
 }
 
@@ -140,7 +147,7 @@ double bridge_resistance_si(const std::string& interface, double omega_si, doubl
                             double inversion) {
   if (!(omega_si > 0) || !(capacitance > 0))
     throw std::invalid_argument("bridge_resistance_si: need omega > 0 and capacitance > 0");
-  return kPiRect / (omega_si * capacitance * (1.0 - inversion_of(interface, inversion)));
+  return optimum_load_omega(interface, inversion) / (omega_si * capacitance);
 }
 
 } // namespace piezoflag::analysis

@@ -113,26 +113,31 @@ namespace piezoflag::analysis {
 ///   V_dc = 2 R_L I0 / (pi + omega C_e R_L (1 - gamma)), optimum R_L C_e = pi / (omega
 ///   (1 - gamma)), P_max = I0^2 / (pi omega C_e (1 - gamma)): 2 / (1 - gamma) times the
 ///   standard bridge's; P / P_max = 4 r / (1 + r)^2 again; ripple (1 - gamma) C_e / C_s;
+/// - series_sshi: the switch closed at each extremum of the open electrode's voltage, its
+///   loop ringing about the bridge's rail: V_dc = k V0 / (1 + k), k = 2 omega R_L C_e (1 +
+///   gamma) / (pi (1 - gamma)), V0 = I0 / (omega C_e); optimum R_L C_e = pi (1 - gamma) /
+///   (2 omega (1 + gamma)), P_max (1 + gamma) / (1 - gamma) times the standard's; P / P_max
+///   = 4 r / (1 + r)^2; ripple 2 (1 + gamma) C_e / ((1 - gamma) C_s);
 /// - sece: the electrode emptied into C_s at each extremum of its voltage: P = 2 I0^2 /
 ///   (pi omega C_e), 4 times the standard's best, whatever the load (no optimum; the load
 ///   only sets V_dc = sqrt(P R_L)).
 /// The standard bridge is gamma = -1 of the SSHI formulas.
 struct BridgeDesign {
-  std::string interface;    ///< "rectifier", "sshi" or "sece"
+  std::string interface;    ///< "rectifier", "sshi", "series_sshi" or "sece"
   double omega = 0;         ///< the flag's frequency (units U/L)
-  double inversion = 0;     ///< sshi's gamma (0 otherwise)
+  double inversion = 0;     ///< the SSHIs' gamma (0 otherwise)
   double load_beta_opt = 0; ///< R_L C_e U / L at the optimum (sece: 0, none)
   double storage = 0;       ///< C_s / C_e
   double ripple = 0;        ///< V_dc's peak-to-peak ripple over V_dc at the optimum (sece: 0)
   double gain = 1;          ///< P_max over the standard bridge's P_max
 };
-/// interface one of the three, omega > 0, storage > 0, 0 <= inversion < 1 (throws
+/// interface one of the four, omega > 0, storage > 0, 0 <= inversion < 1 (throws
 /// std::invalid_argument otherwise).
 BridgeDesign bridge_design(const std::string& interface, double omega, double storage,
                            double inversion = 0);
 /// P(R_L) / P_max for R_L = r R_opt (r > 0): 4 r / (1 + r)^2, and 1 for sece.
 double bridge_power_fraction(const std::string& interface, double r);
-/// The optimum resistance in ohm (rectifier, sshi).
+/// The optimum resistance in ohm (rectifier, sshi, series_sshi).
 double bridge_resistance_si(const std::string& interface, double omega_si, double capacitance,
                             double inversion = 0);
 

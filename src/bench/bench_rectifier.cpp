@@ -27,8 +27,19 @@ ElectrodeLoad load_of(const std::string& interface) {
   if (interface == "rectifier") return ElectrodeLoad::Rectifier;
   if (interface == "sshi") return ElectrodeLoad::Sshi;
   if (interface == "sece") return ElectrodeLoad::Sece;
-  throw InputError(fmt::format("bench rectifier --interface {}: allowed rectifier, sshi, sece",
+  if (interface == "series_sshi") return ElectrodeLoad::SeriesSshi;
+  throw InputError(fmt::format("bench rectifier --interface {}: allowed rectifier, sshi, "
+                               "series_sshi, sece",
                                interface));
+}
+
+/// The interface's optimum R_L C_e U/L at omega over the standard bridge's pi / (2 omega):
+/// 2 / (1 - gamma) for SSHI, (1 - gamma) / (1 + gamma) for series SSHI, 1 for the bridge
+/// and SECE (at the standard's load).
+double load_over_standard(const std::string& interface) {
+  if (interface == "sshi") return 2.0 / (1.0 - kBenchInversion);
+  if (interface == "series_sshi") return (1.0 - kBenchInversion) / (1.0 + kBenchInversion);
+  return 1.0;
 }
 
 /// A regular cantilever heaved at the clamp (m* = K* = 1, omega = 10) with one segment
@@ -56,7 +67,7 @@ Params heave_scene(const RectifierBenchOptions& o, bool rectifier) {
     // Each interface at its optimum load, C_s for the standard bridge's ripple there
     // (docs/circuits.md: pi / (omega R_L C_s)); SECE at the standard's load.
     e.load = load_of(o.interface);
-    e.load_beta = o.interface == "sshi" ? kPi / (w * (1 - kBenchInversion)) : kPi / (2 * w);
+    e.load_beta = load_over_standard(o.interface) * kPi / (2 * w);
     e.storage = 20.0 * (kPi / (2 * w)) / e.load_beta;
     e.inversion = kBenchInversion;
     e.switching_time = o.switching_time;
@@ -102,9 +113,9 @@ spacing = 0.02
 Params flow_scene(const RectifierBenchOptions& o, bool rectifier) {
   std::vector<std::string> set{fmt::format("run.t_end={}", o.flow_t_end)};
   if (rectifier) {
-    // pi / (2 omega) at the flutter's omega ~ 0.7 for the bridge and SECE, pi / (omega (1 -
-    // gamma)) for SSHI, C_s for the same ripple.
-    const double lb = o.interface == "sshi" ? 2.3 * 2 / (1 - kBenchInversion) : 2.3;
+    // pi / (2 omega) at the flutter's omega ~ 0.7 for the bridge and SECE, scaled to each
+    // SSHI's optimum, C_s for the same ripple.
+    const double lb = 2.3 * load_over_standard(o.interface);
     set.insert(set.end(), {fmt::format("electrode.0.load=\"{}\"", o.interface),
                            fmt::format("electrode.0.storage={}", 5.0 * 2.3 / lb),
                            fmt::format("electrode.0.load_beta={}", lb),
@@ -178,8 +189,11 @@ int bench_rectifier(const RectifierBenchOptions& o) {
   load_of(o.interface); // a bad name fails before any run
   if (o.switching_time > 0 && o.interface == "rectifier")
     throw InputError(fmt::format("bench rectifier --switching-time {:g}: allowed with --interface "
-                                 "sshi or sece (the plain bridge does not switch)",
+                                 "sshi, series_sshi or sece (the plain bridge does not switch)",
                                  o.switching_time));
+  if (o.switching_time == 0 && o.interface == "series_sshi")
+    throw InputError("bench rectifier --interface series_sshi needs --switching-time T > 0 (its "
+                     "switch is resolved only), e.g. 0.02");
   // The row's name, and the summary lines' key: "sshi_resolved" with an on-time.
   const std::string f = o.switching_time > 0 ? o.interface + "_resolved" : o.interface;
   // Alternating runs in one process: a machine that others share slows both alike.
@@ -195,7 +209,9 @@ int bench_rectifier(const RectifierBenchOptions& o) {
                          "R_L C_e U/L = {:.4g}{} (best of {})",
                          o.n_segments, o.t_end, f, p_br.circuit.electrodes[0].storage,
                          p_br.circuit.electrodes[0].load_beta,
-                         (o.interface == "sshi" ? fmt::format(", gamma = {:g}", kBenchInversion) : "") +
+                         (o.interface == "sshi" || o.interface == "series_sshi"
+                              ? fmt::format(", gamma = {:g}", kBenchInversion)
+                              : "") +
                              (o.switching_time > 0 ? fmt::format(", on-time {:g}", o.switching_time) : ""),
                          o.repeat),
              rc, br, false, f);

@@ -46,11 +46,12 @@ struct BenchCommand final : Command {
         ->check(in_range(0.05, 100.0));
     rectifier->add_option("--interface", o.interface,
                           "the bridge's interface against RC: rectifier (default), sshi "
-                          "(gamma 0.8), sece; each at its optimum load")
-        ->check(CLI::IsMember({"rectifier", "sshi", "sece"}));
+                          "(gamma 0.8), series_sshi (gamma 0.8, needs --switching-time), "
+                          "sece; each at its optimum load")
+        ->check(CLI::IsMember({"rectifier", "sshi", "series_sshi", "sece"}));
     rectifier->add_option("--switching-time", o.switching_time,
-                          "sshi, sece: the switch's on-time (default 0: the instantaneous "
-                          "jump; > 0 resolves the switching loop)")
+                          "sshi, series_sshi, sece: the switch's on-time (default 0: the "
+                          "instantaneous jump; > 0 resolves the switching loop)")
         ->check(in_range(0.0, 1.0));
   }
   void add_structure(CLI::App& bench) {

@@ -444,14 +444,17 @@ int bridge_design_command(const DesignOptions& o) {
     if (v)
       throw InputError(fmt::format("{} does not apply to --interface {} (its load is "
                                    "found, not given); allowed --omega-s, --omega-s-si with "
-                                   "--capacitance, --storage, --inversion (sshi), --verify",
+                                   "--capacitance, --storage, --inversion (sshi, series_sshi), --verify",
                                    name, iface));
   require_positive(o.omega_s, "omega-s", " (units U/L)");
   require_positive(o.omega_s_si, "omega-s-si", " (rad/s)");
   require_positive(o.capacitance, "capacitance", " (F)");
   require_positive(o.storage, "storage", " (C_s / C_e)");
-  if (o.inversion && iface != "sshi")
-    throw InputError(fmt::format("--inversion applies to --interface sshi only (here {})", iface));
+  const bool sshi = iface == "sshi" || iface == "series_sshi";
+  if (o.inversion && !sshi)
+    throw InputError(fmt::format("--inversion applies to --interface sshi and series_sshi only "
+                                 "(here {})",
+                                 iface));
   if (o.inversion && !(*o.inversion >= 0 && *o.inversion < 1))
     throw InputError(fmt::format("--inversion = {:g} is out of range: allowed 0 <= --inversion "
                                  "< 1",
@@ -481,7 +484,7 @@ int bridge_design_command(const DesignOptions& o) {
     const double R = analysis::bridge_resistance_si(iface, *o.omega_s_si, *o.capacitance, inversion);
     nlohmann::json js{{"interface", iface}, {"resistance_ohm", R},
                       {"omega_si", *o.omega_s_si}, {"capacitance_F", *o.capacitance}};
-    if (iface == "sshi") js["inversion"] = inversion;
+    if (sshi) js["inversion"] = inversion;
     fmt::print("{}", o.json ? js.dump(2) + "\n"
                             : fmt::format("{} interface: optimum DC load R_L = {:.6g} ohm (omega "
                                           "= {:g} rad/s, C_e = {:g} F)\n",
@@ -525,6 +528,18 @@ int bridge_design_command(const DesignOptions& o) {
         "  gain     2 / (1 - gamma) = {:.4g} times the standard bridge's best power\n"
         "  ripple   (1 - gamma) C_e / C_s = {:.3g} of V_dc peak to peak at the optimum\n",
         d.storage, d.inversion, d.load_beta_opt, d.omega, d.gain, d.ripple);
+  } else if (iface == "series_sshi") {
+    j["load_beta_opt"] = d.load_beta_opt;
+    j["ripple"] = d.ripple;
+    j["inversion"] = d.inversion;
+    text = fmt::format(
+        "series_sshi interface (series SSHI): the bridge behind a switch and inductor closed at\n"
+        "  each extremum of the voltage, storage C_s = {:g} C_e, DC load R_L (gamma = {:g})\n"
+        "  V_dc = k V0 / (1 + k), k = 2 omega R_L C_e (1 + gamma) / (pi (1 - gamma)), V0 = I0 / (omega C_e)\n"
+        "  optimum  R_L C_e U/L = pi (1 - gamma) / (2 omega (1 + gamma)) = {:.6g}   (omega = {:g})\n"
+        "  gain     (1 + gamma) / (1 - gamma) = {:.4g} times the standard bridge's best power\n"
+        "  ripple   2 (1 + gamma) C_e / ((1 - gamma) C_s) = {:.3g} of V_dc peak to peak at the optimum\n",
+        d.storage, d.inversion, d.load_beta_opt, d.omega, d.gain, d.ripple);
   } else {
     text = fmt::format(
         "sece interface: the electrode emptied into C_s = {:g} C_e at each extremum of its\n"
@@ -564,7 +579,7 @@ int bridge_design_command(const DesignOptions& o) {
     Params q = p;
     q.circuit.electrodes[ek].load_beta = run.load_beta;
     q.circuit.electrodes[ek].storage = storage;
-    if (iface == "sshi") q.circuit.electrodes[ek].inversion = inversion;
+    if (sshi) q.circuit.electrodes[ek].inversion = inversion;
     if (!o.quiet) fmt::print(stderr, "design: R_L/R_ref = {:.4g}\n", run.r);
     const RunOutput out = simulate(q, nullptr, nullptr, !o.quiet);
     run.status = out.status;
@@ -604,15 +619,16 @@ int bridge_design_command(const DesignOptions& o) {
 }
 
 int design_command(const DesignOptions& o) {
-  if (o.interface == "rectifier" || o.interface == "sshi" || o.interface == "sece")
+  if (o.interface == "rectifier" || o.interface == "sshi" || o.interface == "series_sshi" ||
+      o.interface == "sece")
     return bridge_design_command(o);
   if (o.interface != "rlc")
     throw InputError(fmt::format("--interface = {} is not allowed: allowed rlc, rectifier, "
-                                 "sshi, sece",
+                                 "sshi, series_sshi, sece",
                                  o.interface));
   if (o.storage)
-    throw InputError("--storage applies to --interface rectifier, sshi and sece only");
-  if (o.inversion) throw InputError("--inversion applies to --interface sshi only");
+    throw InputError("--storage applies to --interface rectifier, sshi, series_sshi and sece only");
+  if (o.inversion) throw InputError("--inversion applies to --interface sshi and series_sshi only");
   if (o.verify_case.empty()) {
     const DesignAnswer a = answer_design(o);
     fmt::print("{}", o.json ? design_json(a).dump(2) + "\n" : design_text(a));
@@ -681,12 +697,15 @@ struct DesignCommand final : Command {
     cmd->add_option("--interface", opt.interface,
                     "rlc (default: the inductor guideline), or the DC load of a diode bridge "
                     "and storage capacitor: rectifier (the bridge alone), sshi (parallel SSHI), "
-                    "sece (synchronous charge extraction); docs/circuits.md");
+                    "series_sshi (series SSHI), sece (synchronous charge extraction); "
+                    "docs/circuits.md");
     cmd->add_option_function<double>("--storage", into(opt.storage),
-                                     "--interface rectifier|sshi|sece: C_s / C_e (default 100)")
+                                     "--interface rectifier|sshi|series_sshi|sece: C_s / C_e "
+                                     "(default 100)")
         ->check(in_range(1e-6, 1e6));
     cmd->add_option_function<double>("--inversion", into(opt.inversion),
-                                     "--interface sshi: the inversion factor gamma, 0 <= gamma < 1 "
+                                     "--interface sshi|series_sshi: the inversion factor gamma, "
+                                     "0 <= gamma < 1 "
                                      "(default: the --verify case's electrode's, else 0.8)");
   }
   int execute() override {

@@ -32,15 +32,16 @@ struct DesignOptions {
   std::vector<std::string> overrides; ///< --verify: --set section.key=value for every run
   bool quiet = false;                 ///< --verify: no progress lines on stderr
   /// --interface: "rlc" (the paper's inductor guideline), or the optimum DC load of a diode
-  /// bridge with a storage capacitor alone ("rectifier"), with an SSHI inversion ("sshi") or
-  /// the SECE power ("sece"): analysis::BridgeDesign.
+  /// bridge with a storage capacitor alone ("rectifier"), with a parallel or series SSHI
+  /// inversion ("sshi", "series_sshi") or the SECE power ("sece"): analysis::BridgeDesign.
   std::string interface = "rlc";
-  std::optional<double> storage;      ///< --interface rectifier|sshi|sece: C_s / C_e (default 100)
-  std::optional<double> inversion;    ///< --interface sshi: gamma (default: the case's, or 0.8)
+  std::optional<double> storage;      ///< --interface rectifier|sshi|series_sshi|sece: C_s / C_e (default 100)
+  std::optional<double> inversion;    ///< --interface sshi|series_sshi: gamma (default: the case's, or 0.8)
 };
 
-/// `design --interface rectifier|sshi|sece`: the recommended load R_L C_e U/L (pi/(2
-/// omega) for the bridge, pi/(omega (1 - gamma)) for SSHI; none for SECE, whose power does
+/// `design --interface rectifier|sshi|series_sshi|sece`: the recommended load R_L C_e U/L
+/// (pi/(2 omega) for the bridge, pi/(omega (1 - gamma)) for SSHI, pi (1 - gamma)/(2 omega
+/// (1 + gamma)) for series SSHI; none for SECE, whose power does
 /// not depend on it) for the flag's frequency (--omega-s, or the case's heave frequency with
 /// --verify), in ohm too with --omega-s-si and --capacitance; --verify CASE runs the case's
 /// electrode of that load at loads around it (0.5..2 times, --points of them, default 5;

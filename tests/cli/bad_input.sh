@@ -167,7 +167,8 @@ expect_design_error design_no_load "design needs the load: --beta B (> 0)" --ome
 expect_design_error design_interface "--interface = bogus is not allowed" --interface bogus --omega-s 1
 expect_design_error design_rect_beta "--beta does not apply to --interface rectifier" --interface rectifier --beta 1 --omega-s 1
 expect_design_error design_sshi_inversion "--inversion = 1 is out of range: allowed 0 <= --inversion < 1" --interface sshi --inversion 1 --omega-s 10
-expect_design_error design_sece_inversion "--inversion applies to --interface sshi only" --interface sece --inversion 0.5 --omega-s 10
+expect_design_error design_series_inversion "--inversion = 1 is out of range: allowed 0 <= --inversion < 1" --interface series_sshi --inversion 1 --omega-s 10
+expect_design_error design_sece_inversion "--inversion applies to --interface sshi and series_sshi only" --interface sece --inversion 0.5 --omega-s 10
 expect_design_error design_sece_si "--omega-s-si does not apply to --interface sece" --interface sece --omega-s-si 100 --capacitance 1e-8
 expect_design_error design_sshi_case "needs exactly one [[electrode]] with load = \"sshi\" (found 0)" \
   --interface sshi --verify "$examples/rectifier_heave.toml"
