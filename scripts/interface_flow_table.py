@@ -1,14 +1,16 @@
 #!/usr/bin/env python3
 """The flow comparison of the electrode interfaces (docs/circuits.md "Interfaces in the
 flow"): one row per case of the given sweep directories (examples/
-sweep_interfaces_flow_reference.toml, examples/sweep_interfaces_flow_switched.toml), with
+sweep_interfaces_flow_reference.toml, examples/sweep_interfaces_flow_switched.toml,
+examples/sweep_interfaces_flow_h0156.toml, examples/sweep_interfaces_flow_sshi_variants.toml), with
 its interface and load, the grid's spacing h near the flag, whether it settled, omega, the tip's p2p amplitude, the mode, and
 over the settle test's window (summary.json "settle", else the analysis window):
 
   cp          the electrical power taken from the flag (the rate of w_r: loads, diodes,
               switching losses), as summary.json's Cp;
-  p_load      the power delivered to the load: the resistor's (RC, RLC), or the DC load's
-              plus the storage's energy rise (bridge, SSHI, SECE);
+  p_load      the power delivered to the load: the resistor's (RC, RLC, SSHI on a
+              resistor), or the DC load's plus the storage's energy rise (bridge, SSHI,
+              series SSHI, SECE);
   p_load_se   its sampling error: the standard error of 4 batch means over the window;
   defect      the energy balance's defect over the harvested energy (summary.json).
 
@@ -61,7 +63,7 @@ def case_row(case_dir, params):
         return None
     ts = read_columns(case_dir / "timeseries.csv")
     load = params["electrode.0.load"]
-    bridge = load != "resistor"
+    bridge = load not in ("resistor", "sshi_ac")
     window = window_of(summary)
     if not window:
         print(f"interface_flow_table: {case_dir} has no statistics window: left out", file=sys.stderr)
@@ -72,7 +74,7 @@ def case_row(case_dir, params):
     batches = [load_power(ts, bridge, a, b) for a, b in zip(edges[:-1], edges[1:])]
     se = float(np.std(batches, ddof=1) / math.sqrt(len(batches)))
     cp = rate_over(ts["t"], ts["w_r"], t0, t1)
-    if load == "resistor":
+    if not bridge:
         setting = (f"beta {float(params['electrode.0.beta']):g}" +
                    (f", omega0 {float(params['electrode.0.omega0']):g}"
                     if float(params["electrode.0.omega0"]) > 0 else ""))
@@ -80,7 +82,8 @@ def case_row(case_dir, params):
         setting = (f"R_L C_e {float(params['electrode.0.load_beta']):g}, "
                    f"C_s {float(params['electrode.0.storage']):g} C_e")
     interface = {"resistor": "RLC" if float(params["electrode.0.omega0"]) > 0 else "RC",
-                 "rectifier": "bridge", "sshi": "SSHI", "sece": "SECE"}[load]
+                 "rectifier": "bridge", "sshi": "SSHI", "sece": "SECE",
+                 "series_sshi": "series SSHI", "sshi_ac": "SSHI on R"}[load]
     config = tomllib.loads((case_dir / "config.toml").read_text())
     return {
         "alpha": params["electrode.0.alpha"],

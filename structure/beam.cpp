@@ -684,7 +684,7 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
       Jm.add(c.vdc, c.q, bridge_sign(c, mode) * cj);
       if (c.resolved()) {
         const double w2 = c.switch_omega * c.switch_omega;
-        Jm.add(c.q, c.isw, closed ? 1.0 : 0.0);
+        Jm.add(c.q, c.isw, m == 0 ? 1.0 : 0.0); // Q' + j (j held at 0 while open)
         Jm.add(c.isw, c.isw, cj + (closed ? 2.0 * c.switch_zeta * c.switch_omega : 0.0));
         Jm.add(c.isw, c.volt, closed ? -w2 : 0.0);
         Jm.add(c.isw, c.vdc, closed && c.series ? w2 * (mode / 2) : 0.0);
@@ -701,7 +701,7 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
       Jm.add(c.q, c.volt, c.inv_beta);
       if (c.resolved()) { // SSHI on the resistor
         const bool closed = std::abs(bridge_mode_[&c - circuits_.data()]) == 2;
-        Jm.add(c.q, c.isw, closed ? 1.0 : 0.0);
+        Jm.add(c.q, c.isw, 1.0);
         Jm.add(c.isw, c.isw, cj + (closed ? 2.0 * c.switch_zeta * c.switch_omega : 0.0));
         Jm.add(c.isw, c.volt, closed ? -c.switch_omega * c.switch_omega : 0.0);
       }

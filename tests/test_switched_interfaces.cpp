@@ -7,6 +7,7 @@
 
 #include "test_helpers.hpp"
 #include "test_heave.hpp"
+#include "test_jacobian.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -528,6 +529,34 @@ kind = "segment"
     } catch (const InputError& e) {
       CHECK(std::string(e.what()).find("segment") != std::string::npos);
     }
+  }
+
+  TEST_CASE("the analytic Jacobian matches finite differences in every mode of every interface") {
+    // A heaved cantilever (N = 10) with one segment electrode on [0.3, 1] feeding each load,
+    // in each of its modes (0 blocking or open, +-1 conducting, +-2 a closed resolved
+    // switch; t_sw = 0.02 puts omega_sw^2 ~ 2.5e4 into the loop's rows, so a wrong term
+    // there stands out of the global max). Central differences, h = 1e-7: 1e-6 as the
+    // electrodes' suite.
+    struct Load {
+      ElectrodeLoad load;
+      double t_sw;
+      std::vector<int> modes;
+    };
+    for (const Load& l : {Load{ElectrodeLoad::Rectifier, 0.0, {0, 1, -1}},
+                          Load{ElectrodeLoad::Sshi, 0.02, {0, 1, -1, 2, -2}},
+                          Load{ElectrodeLoad::Sece, 0.02, {0, 2, -2}},
+                          Load{ElectrodeLoad::SeriesSshi, 0.02, {0, 2, -2}},
+                          Load{ElectrodeLoad::SshiAc, 0.02, {0, 2, -2}}})
+      for (int m : l.modes) {
+        Params p = interface_case(l.load, 10.0, 0.3, 2.0, 0.5, 0.7, 10);
+        p.circuit.electrodes[0].span = {0.3, 1.0};
+        p.circuit.electrodes[0].switching_time = l.t_sw;
+        p.circuit.electrodes[0].diode_drop = l.load == ElectrodeLoad::Sece || l.load == ElectrodeLoad::SshiAc ? 0.0 : 0.01;
+        p.circuit.electrodes[0].beta = 0.4;
+        const double e = piezoflag::testing::jacobian_error(p, {m});
+        INFO(std::string(to_string(l.load)) << " mode " << m << ": relative error " << e);
+        CHECK(e < 1e-6);
+      }
   }
 
   TEST_CASE("series SSHI and SSHI on a resistor keep the energy balance") {
