@@ -12,7 +12,10 @@ over the settle test's window (summary.json "settle", else the analysis window):
               resistor), or the DC load's plus the storage's energy rise (bridge, SSHI,
               series SSHI, SECE);
   p_load_se   its sampling error: the standard error of 4 batch means over the window;
-  defect      the energy balance's defect over the harvested energy (summary.json).
+  defect      the energy balance's defect over the harvested energy (summary.json);
+  switchings  a resolved switch's closings per half period of the flag's omega over the
+              window (the e1_isw column leaving zero; blank without one): 1 where the
+              switch fires once per extremum of the motion.
 
     /usr/bin/python3 scripts/interface_flow_table.py runs/sweep_interfaces_flow_reference \
         runs/sweep_interfaces_flow_switched > docs/data/interfaces_flow_h002.csv
@@ -57,6 +60,18 @@ def load_power(ts, bridge, t0, t1):
     return pdc + rate_over(t, ts["e1_estore"], t0, t1)
 
 
+def switchings_per_half_period(ts, omega, t0, t1):
+    """A resolved switch's closings over [t0, t1] per half period pi / omega ("" without
+    one): the samples where its loop current leaves zero."""
+    if "e1_isw" not in ts or not omega or not math.isfinite(omega):
+        return ""
+    t = ts["t"]
+    w = (t >= t0) & (t <= t1)
+    closed = np.abs(ts["e1_isw"][w]) > 0
+    closings = int(np.sum(closed[1:] & ~closed[:-1]))
+    return f"{closings / ((t1 - t0) * omega / math.pi):.3g}"
+
+
 def case_row(case_dir, params):
     summary = json.loads((case_dir / "summary.json").read_text())
     if summary.get("status") not in ("complete", "partial"):
@@ -74,17 +89,20 @@ def case_row(case_dir, params):
     batches = [load_power(ts, bridge, a, b) for a, b in zip(edges[:-1], edges[1:])]
     se = float(np.std(batches, ddof=1) / math.sqrt(len(batches)))
     cp = rate_over(ts["t"], ts["w_r"], t0, t1)
+    omega0 = float(params.get("electrode.0.omega0") or 0.0)  # a sweep-wide key is not in cases.csv
     if not bridge:
         setting = (f"beta {float(params['electrode.0.beta']):g}" +
-                   (f", omega0 {float(params['electrode.0.omega0']):g}"
-                    if float(params["electrode.0.omega0"]) > 0 else ""))
+                   (f", omega0 {omega0:g}" if omega0 > 0 else ""))
     else:
         setting = (f"R_L C_e {float(params['electrode.0.load_beta']):g}, "
                    f"C_s {float(params['electrode.0.storage']):g} C_e")
-    interface = {"resistor": "RLC" if float(params["electrode.0.omega0"]) > 0 else "RC",
+    interface = {"resistor": "RLC" if omega0 > 0 else "RC",
                  "rectifier": "bridge", "sshi": "SSHI", "sece": "SECE",
                  "series_sshi": "series SSHI", "sshi_ac": "SSHI on R"}[load]
     config = tomllib.loads((case_dir / "config.toml").read_text())
+    hold_off = float((config.get("electrode") or [{}])[0].get("hold_off", 0.0))
+    if hold_off > 0:
+        setting += f", hold-off {hold_off:g}"
     return {
         "alpha": params["electrode.0.alpha"],
         "h": f"{config['fluid']['x']['spacing']:g}",
@@ -99,6 +117,7 @@ def case_row(case_dir, params):
         "p_load": f"{p:.5g}",
         "p_load_se": f"{se:.2g}",
         "defect": f"{summary.get('energy_balance', {}).get('defect_relative_to_harvested', math.nan):.3g}",
+        "switchings": switchings_per_half_period(ts, summary.get("omega"), t0, t1),
         "window": f"{t0:.1f}-{t1:.1f}",
         "wall_s": f"{summary.get('wall_time', math.nan):.0f}",
     }

@@ -56,12 +56,19 @@ double shockley_loss(const BeamCircuit& c, double v, double vdc) {
   return (v - vdc) * b.plus + (-v - vdc) * b.minus;
 }
 
-/// The bridge's conduction sign in a mode: +-1 conducting, 0 blocking or a closed switch.
-int conduction(int mode) { return std::abs(mode) == 1 ? mode : 0; }
+/// The bridge's conduction sign in a mode: +-1 conducting, 0 blocking or a closed switch;
+/// a motion-triggered switch never conducts through +-1 (its mode 1 is the hold-off).
+int conduction(const BeamCircuit& c, int mode) {
+  return std::abs(mode) == 1 && !c.driver_triggered() ? mode : 0;
+}
 /// The sign the bridge conducts with: conduction's, and for series SSHI the closed
 /// switch's (modes +-2: its loop's current goes through the bridge).
 int bridge_sign(const BeamCircuit& c, int mode) {
-  return c.series ? mode / 2 : (c.rectifier ? conduction(mode) : 0);
+  return c.series ? (std::abs(mode) == 2 ? mode / 2 : 0) : (c.rectifier ? conduction(c, mode) : 0);
+}
+/// Whether a held circuit's trigger is still held off at y (its clock below hold_off).
+bool held_off(const BeamCircuit& c, const std::vector<double>& y) {
+  return c.held() && y[c.ihold] < c.hold_off;
 }
 /// The voltage a closed loop rings about: 0 across the electrode (parallel SSHI, SECE's
 /// primary), the conducting bridge's rail s (V_dc + 2 V_f) in series SSHI.
@@ -205,9 +212,12 @@ void Beam::build_circuits() {
     base.omega0_sq = ep.omega0 * ep.omega0;
     base.inductor = ep.has_inductor();
     // Series SSHI and SSHI on a resistor are triggered by the motion, whose ringing after
-    // an instantaneous jump refires the trigger: they are resolved only (case_checks.cpp).
-    if ((ep.load == ElectrodeLoad::SeriesSshi || ep.load == ElectrodeLoad::SshiAc) && !ep.resolved_switch())
-      throw std::invalid_argument(fmt::format("electrode {}: {} needs switching_time > 0", e, to_string(ep.load)));
+    // an instantaneous jump refires the trigger: a jump needs a hold-off (case_checks.cpp).
+    if ((ep.load == ElectrodeLoad::SeriesSshi || ep.load == ElectrodeLoad::SshiAc) &&
+        !ep.resolved_switch() && !(ep.hold_off > 0))
+      throw std::invalid_argument(
+          fmt::format("electrode {}: {} needs switching_time > 0 or hold_off > 0", e, to_string(ep.load)));
+    if (ep.motion_triggered()) base.hold_off = ep.hold_off;
     if (ep.load == ElectrodeLoad::SshiAc) { // the resistor stays: inv_beta
       base.ac = base.sshi = true;
       base.inversion = ep.inversion;
@@ -273,9 +283,14 @@ void Beam::build_circuits() {
   for (BeamCircuit& c : circuits_)
     if (c.switch_omega > 0) c.isw = L.isw + n_switch++;
   L.n_switch = n_switch;
+  L.ihold = L.isw + n_switch;
+  int n_hold = 0;
+  for (BeamCircuit& c : circuits_)
+    if (c.hold_off > 0) c.ihold = L.ihold + n_hold++;
+  L.n_hold = n_hold;
   L.n_switching = static_cast<int>(
       std::count_if(circuits_.begin(), circuits_.end(), [](const BeamCircuit& c) { return c.switching(); }));
-  L.size = L.isw + n_switch;
+  L.size = L.ihold + n_hold;
   bridge_mode_.assign(circuits_.size(), 0);
 
   taps_of_.assign(L.n_curv, {});
@@ -333,6 +348,7 @@ void Beam::compute_forces(BeamKinematics& kin, const double* y) const {
     kin.cvolt[c] = bc.segment ? y[bc.volt] : y[bc.q] - bc.alpha_sqrt_k * kin.lambda[bc.taps[0].node];
     kin.cvdc[c] = bc.rectifier ? y[bc.vdc] : 0.0;
     kin.cswitch[c] = bc.resolved() ? y[bc.isw] : 0.0;
+    kin.chold[c] = bc.held() ? y[bc.ihold] : 0.0;
     kin.cdiode[c] = bc.rectifier ? diode_current(static_cast<int>(c), kin) : 0.0;
   }
   for (std::size_t i = 0; i < curv_.size(); ++i) {
@@ -383,6 +399,7 @@ void Beam::evaluate(double t, const double* y, BeamKinematics& kin) const {
     kin.cvdc.assign(circuits_.size(), 0.0);
     kin.cdiode.assign(circuits_.size(), 0.0);
     kin.cswitch.assign(circuits_.size(), 0.0);
+    kin.chold.assign(circuits_.size(), 0.0);
     kin.moment.assign(curv_.size(), 0.0);
     kin.rate.assign(curv_.size(), 0.0);
     kin.sigma.assign(n_, 0.0);
@@ -449,7 +466,7 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
       // Series SSHI: the bridge conducts the closed loop's current, which rings about the
       // rail; open, the electrode is open-circuited.
       const int m = bridge_mode_[c];
-      const int s = conduction(m);
+      const int s = conduction(bc, m);
       const double j = bc.resolved() ? y[bc.isw] : 0.0;
       r[bc.q] = s == 0 ? yp[bc.q] + j : v - s * (y[bc.vdc] + bc.bridge_drop);
       r[bc.vdc] = bc.gamma * yp[bc.vdc] + y[bc.vdc] * bc.inv_beta_load + bridge_sign(bc, m) * yp[bc.q];
@@ -469,6 +486,7 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
     }
     if (bc.inductor) r[bc.phi] = yp[bc.phi] - v;
     if (bc.segment) r[bc.volt] = y[bc.volt] - y[bc.q] + bc.alpha_sqrt_k * segment_mean_curvature(bc, kin);
+    if (bc.held()) r[bc.ihold] = yp[bc.ihold] - 1.0; // the trigger's clock
   }
 }
 
@@ -492,7 +510,7 @@ double Beam::diode_loss(int c, const BeamKinematics& kin) const {
 double Beam::diode_current(int c, const BeamKinematics& kin) const {
   const BeamCircuit& bc = circuits_[c];
   if (bc.series) return bridge_sign(bc, bridge_mode_[c]) * kin.cswitch[c]; // the loop's
-  const int m = conduction(bridge_mode_[c]);
+  const int m = conduction(bc, bridge_mode_[c]);
   if (m == 0) return 0.0;
   // From the conducting equations: V_dc' = -(V_dc/beta_L + s alpha_sqrt_k Theta'/l) / (1 + gamma) and
   // -Q' = -(alpha_sqrt_k Theta'/l + s V_dc'), so s (-Q') = (V_dc/beta_L - gamma s alpha_sqrt_k Theta'/l)/(1 + gamma).
@@ -659,6 +677,7 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
   }
   // Circuit: Q' + v/beta + omega0^2 phi, phi' - v, with v = Q - alpha_sqrt_k Lambda(X).
   for (const BeamCircuit& c : circuits_) {
+    if (c.held()) Jm.add(c.ihold, c.ihold, cj);
     if (c.shockley) {
       const PathCurrents b = shockley_paths(c, y[c.volt], y[c.vdc]);
       const double gp = b.slope_plus, gm = b.slope_minus;
@@ -675,7 +694,7 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
     }
     if (c.rectifier) {
       const int mode = bridge_mode_[&c - circuits_.data()];
-      const int m = conduction(mode);
+      const int m = conduction(c, mode);
       const bool closed = std::abs(mode) == 2;
       Jm.add(c.q, c.q, m == 0 ? cj : 0.0);
       Jm.add(c.q, c.volt, m == 0 ? 0.0 : 1.0);
@@ -877,6 +896,10 @@ void Beam::bridge_roots(const BeamKinematics& kin, double* g) const {
       // Parallel SSHI on the bridge: V reaching the opposite rail -s (V_dc + 2 V_f) while
       // the loop still rings (series SSHI rings about the rail; on a resistor, no rail).
       g[k++] = bc.sshi && !bc.driver_triggered() ? s * v + lim + eps : 1.0;
+    } else if (m == 1 && bc.driver_triggered()) {
+      // A motion-triggered switch held off: its clock reaching hold_off re-arms it.
+      g[k++] = 1.0;
+      g[k++] = kin.chold[c] - bc.hold_off;
     } else if (bc.driver_triggered()) {
       // The extrema of Theta: with Q held, V' = -alpha sqrt(K*) Theta'/l, and V restarts
       // from 0 at each extraction, so each is a maximum of |V|. The root is the mechanical
@@ -904,6 +927,8 @@ std::vector<int> Beam::bridge_root_directions() const {
       d.insert(d.end(), {0, 0});
     else if (std::abs(bridge_mode_[c]) == 2)
       d.insert(d.end(), {-1, -1}); // the closed switch's current (voltage) through 0; the rail
+    else if (bridge_mode_[c] == 1 && circuits_[c].driver_triggered())
+      d.insert(d.end(), {0, +1}); // the hold-off's clock reaching hold_off
     else if (circuits_[c].driver_triggered())
       d.insert(d.end(), {0, 0}); // Theta at a maximum or a minimum
     else if (bridge_mode_[c] == 0)
@@ -922,7 +947,8 @@ void Beam::set_bridge_modes(const std::vector<int>& modes) const {
     if (std::abs(modes[c]) > 2 || (modes[c] != 0 && !circuits_[c].switching()) ||
         (std::abs(modes[c]) == 2 && !circuits_[c].resolved()) ||
         (modes[c] != 0 && circuits_[c].shockley) ||
-        (std::abs(modes[c]) == 1 && circuits_[c].driver_triggered()))
+        (std::abs(modes[c]) == 1 && circuits_[c].driver_triggered() &&
+         !(modes[c] == 1 && circuits_[c].held())))
       throw std::invalid_argument(
           fmt::format("set_bridge_modes: mode {} for circuit {}", modes[c], c));
   bridge_mode_ = modes;
@@ -947,7 +973,7 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
         // Series SSHI, SSHI on a resistor: the loop's current has rung back to zero (the
         // bridge blocks it in series); its leftover is the root tolerance's.
         open_switch(c, y, dissipated, false);
-        m = 0;
+        m = held_off(bc, y) ? 1 : 0;
       } else if (r0 == 0) {
         // The voltage has rung to the opposite rail before the current ended: the loop's
         // current commutates into the bridge, which conducts from here (SSHI only).
@@ -955,7 +981,7 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
         m = -m / 2;
       } else {
         open_switch(c, y, dissipated, bc.sece);
-        m = 0;
+        m = bc.sece && held_off(bc, y) ? 1 : 0;
         // The flag's motion can carry V past a rail within the on-time (a fast start):
         // the bridge then conducts at once, V clamped to it.
         if (bc.sshi && std::abs(v) > lim) {
@@ -963,14 +989,18 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
           jump[c] = 2;
         }
       }
+    } else if (bc.driver_triggered() && m == 1) {
+      if (r1 == 0) continue;
+      m = 0; // the hold-off is over: armed again
     } else if (bc.driver_triggered()) {
       if (r0 == 0) continue;
       const double v = y[bc.volt];
       // Series SSHI: the bridge conducts only for |V| beyond its rail.
       const bool fires = bc.series ? std::abs(v) > y[bc.vdc] + bc.bridge_drop : v != 0.0;
       if (!fires) continue;
+      if (bc.held()) y[bc.ihold] = 0.0; // the hold-off counts from here
       if (!bc.resolved())
-        jump[c] = 1;
+        jump[c] = 1, m = bc.held() ? 1 : 0;
       else
         m = v > 0 ? 2 : -2; // close the switch (SECE: the flyback's primary) on the electrode
     } else if (m == 0 && r0 != 0) {
@@ -1002,9 +1032,10 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
     if (!bc.switching()) continue;
     if (bc.shockley) continue; // no switching: IDA's own state is consistent
     const int mode = bridge_mode_[c];
-    const int m = conduction(mode);
+    const int m = conduction(bc, mode);
     const double vdc = bc.rectifier ? y[bc.vdc] : 0.0;
     const double th = bc.alpha_sqrt_k * segment_mean_curvature_rate(bc, kin);
+    if (bc.held()) yp[bc.ihold] = 1.0;
     if (bc.resolved()) {
       const bool closed = std::abs(mode) == 2;
       if (!closed) y[bc.isw] = 0.0;
@@ -1055,6 +1086,16 @@ void Beam::jump_voltages(double t, const std::vector<char>& jump, std::vector<do
       // Clamped to the rail the bridge conducts on: the excess charge's energy is lost.
       v1 = bridge_mode_[c] * (y[bc.vdc] + bc.bridge_drop);
       lost += 0.5 * bc.length * (v0 * v0 - v1 * v1);
+    } else if (bc.series) {
+      // Through the loop and the bridge for half a ringing period about the rail V_r: the
+      // loop sees C_e and C_s in series, V - V_r -> -gamma (V - V_r), and the charge it
+      // moves raises V_dc; the loop and the diodes' drop take the rest of the energy.
+      const double s = v0 > 0 ? 1.0 : -1.0, vdc0 = y[bc.vdc];
+      const double d0 = v0 - s * (vdc0 + bc.bridge_drop);
+      const double q = (1.0 + bc.inversion) * d0 / (1.0 + 1.0 / bc.gamma);
+      v1 = v0 - q;
+      y[bc.vdc] = vdc0 + s * q / bc.gamma;
+      lost += 0.5 * bc.length * (v0 * v0 - v1 * v1 + bc.gamma * (vdc0 * vdc0 - y[bc.vdc] * y[bc.vdc]));
     } else if (bc.sshi) {
       // Through the switch and its inductor for half a ringing period: V -> -gamma V, the
       // rest of the electrode's energy lost in the loop.
@@ -1252,6 +1293,7 @@ void Beam::consistent_state(double t, std::vector<Vec2> X, std::vector<Vec2> V,
     const BeamCircuit& bc = circuits_[c];
     const double ph = bc.inductor ? y[bc.phi] : 0.0;
     if (bc.ac) bridge_mode_[c] = 0; // the switch starts open
+    if (bc.held()) yp[bc.ihold] = 1.0;  // and armed: its clock from 0
     if (bc.rectifier) { // starts blocking with C_s empty: no current, V_dc' = 0
       bridge_mode_[c] = 0;
       yp[bc.q] = 0.0;

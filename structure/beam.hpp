@@ -64,6 +64,8 @@ struct BeamLayout {
   int n_switching = 0; ///< circuits with modes and roots: the bridges and the SSHIs on a resistor
   int isw = 0;         ///< first resolved switching loop's current
   int n_switch = 0;    ///< SSHI/SECE electrodes with a resolved switching loop
+  int ihold = 0;       ///< first trigger's clock (hold_off > 0)
+  int n_hold = 0;      ///< motion-triggered switches with a hold-off
   int size = 0;
   int n_seg = 0, n_curv = 0;
   int n_circ = 0;     ///< circuits (charge unknowns); n_curv for the [circuit] shorthand
@@ -112,7 +114,13 @@ struct BeamCircuit {
   /// i = I_s (exp((+-V - V_dc) / u) - 1), u = 2 n V_T; smooth, no modes, no events.
   bool shockley = false;
   double sat_current = 0, diode_u = 0;
+  /// A hold-off (hold_off > 0, motion-triggered switches): the time since the last
+  /// switching is a state (index ihold, tau' = 1, reset at each closing or jump), and the
+  /// trigger is held off (mode 1) until it reaches hold_off.
+  int ihold = -1;
+  double hold_off = 0;
   bool resolved() const { return isw >= 0; }
+  bool held() const { return ihold >= 0; }
   /// Has modes and roots (bridge_mode): a bridge, or an SSHI on its resistor.
   bool switching() const { return rectifier || ac; }
   /// Switched at the extrema of Theta (the driver): SECE, series SSHI, SSHI on a resistor.
@@ -131,6 +139,7 @@ struct BeamKinematics {
   std::vector<double> cvdc;              ///< V_dc per circuit (rectifiers; 0 otherwise)
   std::vector<double> cdiode;            ///< current through the conducting diodes (>= 0 in a valid state)
   std::vector<double> cswitch;           ///< a resolved switching loop's current j (0 otherwise)
+  std::vector<double> chold;             ///< a hold-off's clock, the time since the last switching (0 otherwise)
   std::vector<double> rate;              ///< dLambda_i/dt = grad Lambda_i . V (used with damping)
   std::vector<double> moment; ///< M_i = K* Lambda_i - alpha sqrt(K*) v_i + eta dLambda_i/dt
   std::vector<double> sigma;  ///< tension per segment (copied from y)
@@ -237,7 +246,9 @@ public:
   // -- diode bridges (rectifier electrodes) -----------------------------------------
   /// Conduction state of bridge circuit c: 0 blocking, +1 / -1 conducting with V = +-(V_dc +
   /// 2 V_f), +2 / -2 a resolved switch closed on a positive / negative voltage (the bridge
-  /// blocking). Owned by the integrator that drives this beam (it finds the switchings).
+  /// blocking; in series SSHI conducting the loop's current). A motion-triggered switch
+  /// (SECE, series SSHI, SSHI on a resistor) is 0 open and armed, 1 open and held off, +-2
+  /// closed. Owned by the integrator that drives this beam (it finds the switchings).
   int bridge_mode(int c) const { return bridge_mode_[c]; }
   /// Every circuit's conduction state (0 where it has no bridge), and setting them back: a
   /// restart at an earlier state (the coupling's force iteration, a checkpoint) must

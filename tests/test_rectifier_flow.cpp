@@ -203,12 +203,15 @@ TEST_SUITE("rectifier_flow" * piezoflag::testing::validation) {
     // inside an inversion) holds the loop's current as a state and its mode (+-2) as the
     // bridges' do: a restart that lost either would end the inversion at once.
     // Series SSHI (its loop through the bridge into C_s = 2 C_e, closed for about 0.16)
-    // likewise.
+    // likewise, with a hold-off of 0.05 (its clock restarts with it; measured: closed at 0.01, open
+    // at 0.02, held off to 0.06, closed again at 0.072 to the end).
     for (const char* load : {"sshi", "series_sshi"}) {
     INFO(std::string(load));
+    const bool series = load == std::string("series_sshi");
     const TempDir tmp(std::string("switched_flow_mid_inversion_") + load);
     std::vector<std::string> set = {std::string("electrode.0.load=\"") + load + "\"",
-                                    std::string("electrode.0.storage=") + (load == std::string("sshi") ? "0.5" : "2"),
+                                    std::string("electrode.0.storage=") + (series ? "2" : "0.5"),
+                                    std::string("electrode.0.hold_off=") + (series ? "0.05" : "0"),
                                     "electrode.0.load_beta=0.3", "electrode.0.inversion=0.7",
                                     "electrode.0.switching_time=0.2", "run.field_dt=0.2",
                                     "run.t_end=0.8"};

@@ -461,19 +461,22 @@ double resistor_power(const RunOutput& out, double omega, int periods) {
   return work / (prev->t - ta);
 }
 
-/// The weak-coupling heave scene of an SSHI on a resistor R C_e = tau, on-time t_sw: the
-/// resistor's power over the last 4 of 20 periods, from the harmonic start.
+/// The weak-coupling heave scene of an SSHI on a resistor R C_e = tau, on-time t_sw (0: the
+/// instantaneous jump, with a hold-off of T/8): the resistor's power over the last 4 of 20
+/// periods, from the harmonic start.
 double sshi_ac_run(double omega, double tau, double gamma, double t_sw, double* theory = nullptr) {
   Params p = interface_case(ElectrodeLoad::SshiAc, omega, 0.02, 1.0, 1.0, gamma);
   p.circuit.electrodes[0].beta = tau;
   p.circuit.electrodes[0].switching_time = t_sw;
+  if (t_sw == 0) p.circuit.electrodes[0].hold_off = 2 * kPi / omega / 8;
   p.run.t_end = 20 * 2 * kPi / omega;
-  p.run.sample_dt = std::min(p.run.sample_dt, t_sw / 8); // the ring's V^2 on the samples
+  if (t_sw > 0) p.run.sample_dt = std::min(p.run.sample_dt, t_sw / 8); // the ring's V^2 on the samples
   const InitialState st = uncoupled_harmonic_start(p);
   const RunOutput out = simulate(p, &st);
   REQUIRE(out.status == "complete");
   CHECK(validation::max_constraint_error(out) < p.solver.rtol);
-  // one closing and one opening per half period (the harmonic start's first one included)
+  // per half period one closing and one opening, or one jump and the hold-off's end (the
+  // harmonic start's first one included)
   CHECK(out.stats.events == 2 * 2 * 20);
   if (theory) *theory = sshi_ac_power(piezoflag::testing::heave_source_current(p), omega, 1.0, tau, gamma);
   return resistor_power(out, omega, 4);
@@ -507,19 +510,26 @@ kind = "segment"
       }
       return std::string();
     };
-    // Triggered by the motion: an instantaneous jump's ringing would refire the trigger.
+    // Triggered by the motion: an instantaneous jump's ringing would refire the trigger
+    // without a hold-off.
     for (const char* load : {"series_sshi", "sshi_ac"}) {
       const std::string l = std::string("load = \"") + load + "\"\n";
       INFO(std::string(load));
       const std::string e0 = error_of(l);
-      CHECK(e0.find("electrode[0].switching_time = 0") != std::string::npos);
-      CHECK(e0.find("0 < switching_time <= 1") != std::string::npos);
+      CHECK(e0.find("electrode[0].switching_time = 0 and electrode[0].hold_off = 0") != std::string::npos);
+      CHECK(e0.find("0 < switching_time <= 1 or hold_off > 0") != std::string::npos);
       CHECK(error_of(l + "switching_time = 0.02\n").empty());
+      CHECK(error_of(l + "hold_off = 0.1\n").empty());
+      CHECK(error_of(l + "hold_off = -0.1\n").find("electrode[0].hold_off") != std::string::npos);
       CHECK(error_of(l + "switching_time = 0.02\ninversion = 0.0\n").find("electrode[0].inversion") != std::string::npos);
       CHECK(error_of(l + "switching_time = 0.02\nomega0 = 1.0\n").find("electrode[0].omega0") != std::string::npos);
       CHECK(error_of(l + "switching_time = 0.02\n[solver]\nmethod = \"fixed_step\"\n").find("solver.method") != std::string::npos);
     }
     CHECK(error_of("load = \"sshi_ac\"\nswitching_time = 0.02\ndiode_drop = 0.1\n").find("electrode[0].diode_drop") != std::string::npos);
+    // A hold-off only where the motion triggers the switch.
+    for (const char* load : {"sshi", "rectifier", "resistor"})
+      CHECK(error_of(std::string("load = \"") + load + "\"\nhold_off = 0.1\n").find("electrode[0].hold_off") != std::string::npos);
+    CHECK(error_of("load = \"sece\"\nhold_off = 0.1\n").empty());
     CHECK(error_of("load = \"series_sshi\"\nswitching_time = 0.02\ndiode_drop = 0.1\n").empty());
     std::string c2 = base;
     c2.replace(c2.find("\"segment\""), 9, "\"continuous\"");
@@ -537,20 +547,24 @@ kind = "segment"
     // switch; t_sw = 0.02 puts omega_sw^2 ~ 2.5e4 into the loop's rows, so a wrong term
     // there stands out of the global max). Central differences, h = 1e-7: 1e-6 as the
     // electrodes' suite.
+    // The motion-triggered ones also with a hold-off (its clock, and mode 1: held off).
     struct Load {
       ElectrodeLoad load;
-      double t_sw;
+      double t_sw, hold_off;
       std::vector<int> modes;
     };
-    for (const Load& l : {Load{ElectrodeLoad::Rectifier, 0.0, {0, 1, -1}},
-                          Load{ElectrodeLoad::Sshi, 0.02, {0, 1, -1, 2, -2}},
-                          Load{ElectrodeLoad::Sece, 0.02, {0, 2, -2}},
-                          Load{ElectrodeLoad::SeriesSshi, 0.02, {0, 2, -2}},
-                          Load{ElectrodeLoad::SshiAc, 0.02, {0, 2, -2}}})
+    for (const Load& l : {Load{ElectrodeLoad::Rectifier, 0.0, 0.0, {0, 1, -1}},
+                          Load{ElectrodeLoad::Sshi, 0.02, 0.0, {0, 1, -1, 2, -2}},
+                          Load{ElectrodeLoad::Sece, 0.02, 0.0, {0, 2, -2}},
+                          Load{ElectrodeLoad::Sece, 0.02, 0.1, {0, 1, 2, -2}},
+                          Load{ElectrodeLoad::SeriesSshi, 0.02, 0.0, {0, 2, -2}},
+                          Load{ElectrodeLoad::SeriesSshi, 0.0, 0.1, {0, 1}},
+                          Load{ElectrodeLoad::SshiAc, 0.02, 0.1, {0, 1, 2, -2}}})
       for (int m : l.modes) {
         Params p = interface_case(l.load, 10.0, 0.3, 2.0, 0.5, 0.7, 10);
         p.circuit.electrodes[0].span = {0.3, 1.0};
         p.circuit.electrodes[0].switching_time = l.t_sw;
+        p.circuit.electrodes[0].hold_off = l.hold_off;
         p.circuit.electrodes[0].diode_drop = l.load == ElectrodeLoad::Sece || l.load == ElectrodeLoad::SshiAc ? 0.0 : 0.01;
         p.circuit.electrodes[0].beta = 0.4;
         const double e = piezoflag::testing::jacobian_error(p, {m});
@@ -564,10 +578,13 @@ kind = "segment"
     // rtol 1e-8 (the integrator's defect ~rtol^(2/3) = 5e-6, bound 2e-5). The loop's
     // inductor energy is in e_elec, its resistor's loss in w_r with the load's and (series)
     // the diodes' drop.
+    // Both models: resolved (t_sw = 0.01), and the instantaneous jump with a hold-off.
+    for (double t_sw : {0.01, 0.0})
     for (ElectrodeLoad load : {ElectrodeLoad::SeriesSshi, ElectrodeLoad::SshiAc}) {
       Params p = interface_case(load, 20.0, 0.3, 1.0, 0.2, 0.7);
       p.circuit.electrodes[0].span = {0.25, 1.0};
-      p.circuit.electrodes[0].switching_time = 0.01;
+      p.circuit.electrodes[0].switching_time = t_sw;
+      p.circuit.electrodes[0].hold_off = t_sw > 0 ? 0.0 : 0.03;
       p.circuit.electrodes[0].beta = 0.1;
       if (load == ElectrodeLoad::SeriesSshi) p.circuit.electrodes[0].diode_drop = 1e-5;
       p.run.t_end = 4.0;
@@ -580,7 +597,7 @@ kind = "segment"
       double top = 0; // V_dc (series) or the resistor's power (on a resistor)
       for (const Sample& s : out.samples)
         top = std::max(top, s.extra[load == ElectrodeLoad::SeriesSshi ? kVdc : kP]);
-      INFO(std::string(to_string(load)) << ": events " << out.stats.events << ", defect " << d);
+      INFO(std::string(to_string(load)) << " t_sw " << t_sw << ": events " << out.stats.events << ", defect " << d);
       CHECK(out.stats.events >= 2 * (2 * 4.0 * 20.0 / (2 * kPi) - 2));
       CHECK(top > 0.0);
       CHECK(d < 2e-5);
@@ -599,27 +616,37 @@ TEST_SUITE("sshi_variants_validation" * piezoflag::testing::validation) {
     // (1 + k), k = 2 omega R_L C_e (1 + gamma) / (pi (1 - gamma)): the optimum is k = 1
     // and the gain over the standard bridge's best is (1 + gamma) / (1 - gamma).
     // The weak-coupling scene of the parallel interfaces (alpha = 0.02, omega = 10, C_s
-    // for a 2% ripple at the optimum), on-time T/320 (measured at the optimum: -0.0005%
-    // at T/80, +0.13% at T/320 from the closed form: the on-time's error is below the
-    // scene's own); tolerance 1%.
+    // for a 2% ripple at the optimum), both models: the instantaneous jump with a hold-off
+    // of T/8, and the resolved loop at on-time T/320 (the resolved one's difference from
+    // the jump is below the scene's own error: bound 0.3%); tolerance 1%.
     const double w = 10.0, T = 2 * kPi / w, std_opt = optimum_load_beta(w, -1.0);
     for (double g : {0.5, 0.8}) {
       const double opt = series_optimum_load_beta(w, g), cs = 100.0 * std_opt / opt;
       std::vector<double> power;
       for (double r : {0.5, 1.0, 2.0}) {
-        Params p = interface_case(ElectrodeLoad::SeriesSshi, w, 0.02, cs, r * opt, g);
-        p.circuit.electrodes[0].switching_time = T / 320;
-        p.run.t_end = 6 * r * opt * cs + 4 * T;
-        const InitialState st = uncoupled_harmonic_start(p);
-        const RunOutput out = simulate(p, &st);
-        REQUIRE(out.status == "complete");
-        const double th = theory_power(p), m = delivered_power(out, w, 4);
-        MESSAGE("series SSHI gamma " << g << " R/R_opt " << r << ": P " << m << ", closed form " << th
-                                     << " (" << (m / th - 1) * 100 << "%), gain over the standard's best "
-                                     << m / (std::pow(piezoflag::testing::heave_source_current(p), 2) / (2 * kPi * w)));
-        CHECK(std::abs(m / th - 1) < 0.01);
-        CHECK(validation::max_constraint_error(out) < p.solver.rtol);
-        power.push_back(m);
+        double jump = 0;
+        for (double t_sw : {0.0, T / 320}) {
+          Params p = interface_case(ElectrodeLoad::SeriesSshi, w, 0.02, cs, r * opt, g);
+          p.circuit.electrodes[0].switching_time = t_sw;
+          p.circuit.electrodes[0].hold_off = t_sw > 0 ? 0.0 : T / 8;
+          p.run.t_end = 6 * r * opt * cs + 4 * T;
+          const InitialState st = uncoupled_harmonic_start(p);
+          const RunOutput out = simulate(p, &st);
+          REQUIRE(out.status == "complete");
+          const double th = theory_power(p), m = delivered_power(out, w, 4);
+          MESSAGE("series SSHI gamma " << g << " R/R_opt " << r << std::string(t_sw > 0 ? " resolved T/320" : " jump")
+                                       << ": P " << m << ", closed form " << th << " ("
+                                       << (m / th - 1) * 100 << "%), gain over the standard's best "
+                                       << m / (std::pow(piezoflag::testing::heave_source_current(p), 2) / (2 * kPi * w)));
+          CHECK(std::abs(m / th - 1) < 0.01);
+          CHECK(validation::max_constraint_error(out) < p.solver.rtol);
+          if (t_sw == 0) {
+            jump = m;
+            power.push_back(m);
+          } else {
+            CHECK(std::abs(m / jump - 1) < 3e-3);
+          }
+        }
       }
       CHECK(power[1] > power[0]);
       CHECK(power[1] > power[2]);
@@ -635,18 +662,21 @@ TEST_SUITE("sshi_variants_validation" * piezoflag::testing::validation) {
     // +0.31%, +0.16% at T/80 to T/640: consecutive differences of order 0.85 and 0.93,
     // still approaching 1. Here, on the weakly coupled beam (alpha 0.02), the load sweep
     // at T/640 is within 1% of the closed form (the on-time's error plus the scene's own,
-    // 0.2% measured with an instantaneous jump before it was taken out), the observed
-    // orders are in [0.8, 1.2], and the Richardson limit 2 P(T/640) - P(T/320) is within
-    // 0.5% of the closed form.
+    // 0.2%, as the instantaneous jump's), the observed orders are in [0.8, 1.2], and the
+    // Richardson limit 2 P(T/640) - P(T/320) is within 0.5% of the closed form and 0.25%
+    // of the instantaneous jump's power. The jump (with a hold-off of T/8, without which
+    // the ringing it starts refired it at omega tau = 8) is within 1% at every load.
     const double w = 10.0, T = 2 * kPi / w;
     for (double g : {0.5, 0.8})
-      for (double wt : {0.5, 2.0, 8.0}) {
-        double th = 0;
-        const double m = sshi_ac_run(w, wt / w, g, T / 640, &th);
-        MESSAGE("SSHI on a resistor gamma " << g << " omega tau " << wt << ": P " << m << ", closed form "
-                                            << th << " (" << (m / th - 1) * 100 << "%)");
-        CHECK(std::abs(m / th - 1) < 0.01);
-      }
+      for (double wt : {0.5, 2.0, 8.0})
+        for (double t_sw : {0.0, T / 640}) {
+          double th = 0;
+          const double m = sshi_ac_run(w, wt / w, g, t_sw, &th);
+          MESSAGE("SSHI on a resistor gamma " << g << " omega tau " << wt << std::string(t_sw > 0 ? " resolved T/640" : " jump")
+                                              << ": P " << m << ", closed form " << th << " ("
+                                              << (m / th - 1) * 100 << "%)");
+          CHECK(std::abs(m / th - 1) < 0.01);
+        }
     std::vector<double> p;
     double th = 0;
     for (int n : {80, 160, 320, 640}) p.push_back(sshi_ac_run(w, 2.0 / w, 0.5, T / n, &th));
@@ -657,8 +687,10 @@ TEST_SUITE("sshi_variants_validation" * piezoflag::testing::validation) {
       CHECK(order > 0.8);
       CHECK(order < 1.2);
     }
-    const double limit = 2 * p[3] - p[2];
-    MESSAGE("Richardson limit " << (limit / th - 1) * 100 << "% off the closed form");
+    const double limit = 2 * p[3] - p[2], jump = sshi_ac_run(w, 2.0 / w, 0.5, 0.0);
+    MESSAGE("Richardson limit " << (limit / th - 1) * 100 << "% off the closed form, "
+                                << (limit / jump - 1) * 100 << "% off the instantaneous jump");
     CHECK(std::abs(limit / th - 1) < 5e-3);
+    CHECK(std::abs(limit / jump - 1) < 2.5e-3);
   }
 }

@@ -148,6 +148,11 @@ struct ElectrodeParams {
   /// ringing period of the inversion loop (the SSHIs) or a quarter period of the flyback's
   /// primary (sece).
   double switching_time = 0.0;
+  /// sece, series_sshi, sshi_ac (switched at the extrema of the motion): the trigger's
+  /// blanking time after each switching, from the switch's closing (0 = none); a real
+  /// controller's hold-off, which keeps the ringing after a jump, or a harmonic's extra
+  /// extrema near a peak, from firing it again.
+  double hold_off = 0.0;
   DiodeModel diode = DiodeModel::Ideal; ///< rectifier: the diodes' law
   double saturation_current = 1e-9;     ///< shockley: I_s per length of electrode, in dQ/dt's units
   double thermal_voltage = 1e-3;        ///< shockley: n V_T, in the electrode voltage's units
@@ -162,6 +167,10 @@ struct ElectrodeParams {
   }
   /// An SSHI inversion (parallel on the bridge or the resistor, or series).
   bool is_sshi() const { return is_switched() && load != ElectrodeLoad::Sece; }
+  /// Switched at the extrema of the motion (Theta' = 0): SECE, series SSHI, SSHI on a resistor.
+  bool motion_triggered() const {
+    return load == ElectrodeLoad::Sece || load == ElectrodeLoad::SeriesSshi || load == ElectrodeLoad::SshiAc;
+  }
   /// The switching loop's current is resolved in time (switching_time > 0).
   bool resolved_switch() const { return is_switched() && switching_time > 0.0; }
 };

@@ -238,12 +238,19 @@ void check_electrode(const Section& e, const ElectrodeParams& el) {
                      e.full("switching_time"), el.switching_time, e.full("load"),
                      to_string(el.load)),
          e.source("switching_time"));
+  if (el.hold_off > 0.0 && !el.motion_triggered())
+    fail(fmt::format("{} = {} is not allowed with {} = \"{}\": allowed 0 (only \"sece\", "
+                     "\"series_sshi\" and \"sshi_ac\" are triggered by the motion)",
+                     e.full("hold_off"), el.hold_off, e.full("load"), to_string(el.load)),
+         e.source("hold_off"));
   if ((el.load == ElectrodeLoad::SeriesSshi || el.load == ElectrodeLoad::SshiAc) &&
-      el.switching_time == 0.0)
-    fail(fmt::format("{} = 0 is not allowed with {} = \"{}\": allowed 0 < switching_time <= 1 "
-                     "(its switch is triggered by the motion, whose ringing after an "
-                     "instantaneous jump refires it; give the switch's on-time, e.g. 0.02)",
-                     e.full("switching_time"), e.full("load"), to_string(el.load)),
+      el.switching_time == 0.0 && el.hold_off == 0.0)
+    fail(fmt::format("{} = 0 and {} = 0 are not allowed together with {} = \"{}\": allowed "
+                     "0 < switching_time <= 1 or hold_off > 0 (an instantaneous inversion "
+                     "triggered by the motion fires again on the ringing it starts; give the "
+                     "switch's on-time, e.g. 0.02, or the trigger's hold-off, e.g. an eighth "
+                     "of the period)",
+                     e.full("switching_time"), e.full("hold_off"), e.full("load"), to_string(el.load)),
          e.source("load"));
   if (el.resolved_switch() && el.is_sshi() && !(el.inversion > 0.0))
     fail(fmt::format("{} = {} is not allowed with {} = {}: allowed 0 < inversion < 1 (a "

@@ -283,6 +283,11 @@ Table<ElectrodeParams> electrode_table() {
                "jump of the voltage, > 0 = the switching loop's current resolved in time "
                "(half a ringing period of the inversion loop, a quarter period of the "
                "flyback's primary)"),
+          real("hold_off", &E::hold_off, between(0, 100),
+               "sece, series_sshi, sshi_ac: the trigger's blanking time after each switching "
+               "(from the switch's closing), in units of L / U; 0 = none. A trigger on the "
+               "motion's extrema otherwise fires again on the ringing after an instantaneous "
+               "jump and on a harmonic's extra extrema near each peak"),
       },
       .check = check_electrode};
 }
