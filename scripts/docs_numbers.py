@@ -1577,9 +1577,11 @@ def _(d, ctx):
         out.append([r["alpha"], r["interface"], r["setting"], r["settling"], fx(float(r["omega"]), 3),
                     fx(float(r["amplitude_p2p"]), 3), r["mode"],
                     f"{float(r['p_load']):.4f} ± {float(r['p_load_se']):.1g}", f"{float(r['cp']):.4f}",
-                    fx(float(r["p_load"]) / ref, 2) if ref else "", pct(float(r["defect"]), 2, sign=False)])
+                    fx(float(r["p_load"]) / ref, 2) if ref else "", r.get("switchings", ""),
+                    pct(float(r["defect"]), 2, sign=False)])
     return table(["alpha", "interface", "load", "settling", "omega", "tip p2p", "mode",
-                  "P delivered ± s.e.", "Cp (taken)", "P / best bridge", "balance defect"], out)
+                  "P delivered ± s.e.", "Cp (taken)", "P / best bridge", "switchings / half period",
+                  "balance defect"], out)
 
 
 # The two-grid estimate of the flow comparison: the order map-error assumes on this family
