@@ -59,7 +59,7 @@ double shockley_loss(const BeamCircuit& c, double v, double vdc) {
 /// The bridge's conduction sign in a mode: +-1 conducting, 0 blocking or a closed switch;
 /// a motion-triggered switch never conducts through +-1 (its mode 1 is the hold-off).
 int conduction(const BeamCircuit& c, int mode) {
-  return std::abs(mode) == 1 && !c.driver_triggered() ? mode : 0;
+  return std::abs(mode) == 1 && !c.motion_triggered() ? mode : 0;
 }
 /// The sign the bridge conducts with: conduction's, and for series SSHI the closed
 /// switch's (modes +-2: its loop's current goes through the bridge).
@@ -79,6 +79,17 @@ double switch_rail(const BeamCircuit& c, int mode, double vdc) {
 /// j' of a closed switching loop: omega^2 (V - V_r) - 2 zeta omega j, V_r its rail.
 double switch_drive(const BeamCircuit& c, double v, double j) {
   return c.switch_omega * (c.switch_omega * v - 2.0 * c.switch_zeta * j);
+}
+/// A resolved switching loop's Jacobian entries: Q' + j's column while the bridge does not
+/// conduct (j held at 0 while the switch is open), and the rows of j' - omega^2 (V - V_r) +
+/// 2 zeta omega j (closed) or j' (open), V_r the series rail s (V_dc + 2 V_f) (switch_rail).
+void push_switch_loop(const BeamCircuit& c, int mode, double cj, SparsePattern& Jm) {
+  const bool closed = std::abs(mode) == 2;
+  const double w2 = c.switch_omega * c.switch_omega;
+  Jm.add(c.q, c.isw, conduction(c, mode) == 0 ? 1.0 : 0.0);
+  Jm.add(c.isw, c.isw, cj + (closed ? 2.0 * c.switch_zeta * c.switch_omega : 0.0));
+  Jm.add(c.isw, c.volt, closed ? -w2 : 0.0);
+  if (c.rectifier) Jm.add(c.isw, c.vdc, closed && c.series ? w2 * (mode / 2) : 0.0);
 }
 /// The loop resistor's power, l (2 zeta / omega) j^2.
 double switch_loss_rate(const BeamCircuit& c, double j) {
@@ -213,8 +224,7 @@ void Beam::build_circuits() {
     base.inductor = ep.has_inductor();
     // Series SSHI and SSHI on a resistor are triggered by the motion, whose ringing after
     // an instantaneous jump refires the trigger: a jump needs a hold-off (case_checks.cpp).
-    if ((ep.load == ElectrodeLoad::SeriesSshi || ep.load == ElectrodeLoad::SshiAc) &&
-        !ep.resolved_switch() && !(ep.hold_off > 0))
+    if (ep.is_sshi() && ep.motion_triggered() && !ep.resolved_switch() && !(ep.hold_off > 0))
       throw std::invalid_argument(
           fmt::format("electrode {}: {} needs switching_time > 0 or hold_off > 0", e, to_string(ep.load)));
     if (ep.motion_triggered()) base.hold_off = ep.hold_off;
@@ -470,22 +480,20 @@ void Beam::residual(double t, const double* y, const double* yp, double* r,
       const double j = bc.resolved() ? y[bc.isw] : 0.0;
       r[bc.q] = s == 0 ? yp[bc.q] + j : v - s * (y[bc.vdc] + bc.bridge_drop);
       r[bc.vdc] = bc.gamma * yp[bc.vdc] + y[bc.vdc] * bc.inv_beta_load + bridge_sign(bc, m) * yp[bc.q];
-      if (bc.resolved())
-        r[bc.isw] = std::abs(m) == 2
-                        ? yp[bc.isw] - switch_drive(bc, v - switch_rail(bc, m, y[bc.vdc]), j)
-                        : yp[bc.isw];
     } else if (bc.ac) {
       // SSHI on the resistor: a closed loop's current j drains the charge beside it.
-      const int m = bridge_mode_[c];
-      const double j = bc.resolved() ? y[bc.isw] : 0.0;
-      r[bc.q] = yp[bc.q] + v * bc.inv_beta + j;
-      if (bc.resolved())
-        r[bc.isw] = std::abs(m) == 2 ? yp[bc.isw] - switch_drive(bc, v, j) : yp[bc.isw];
+      r[bc.q] = yp[bc.q] + v * bc.inv_beta + (bc.resolved() ? y[bc.isw] : 0.0);
     } else {
       r[bc.q] = yp[bc.q] + v * bc.inv_beta + bc.omega0_sq * phi;
     }
     if (bc.inductor) r[bc.phi] = yp[bc.phi] - v;
     if (bc.segment) r[bc.volt] = y[bc.volt] - y[bc.q] + bc.alpha_sqrt_k * segment_mean_curvature(bc, kin);
+    if (bc.resolved()) { // the loop's j' (held at 0 while the switch is open)
+      const int m = bridge_mode_[c];
+      r[bc.isw] = std::abs(m) == 2
+                      ? yp[bc.isw] - switch_drive(bc, v - switch_rail(bc, m, kin.cvdc[c]), y[bc.isw])
+                      : yp[bc.isw];
+    }
     if (bc.held()) r[bc.ihold] = yp[bc.ihold] - 1.0; // the trigger's clock
   }
 }
@@ -695,19 +703,12 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
     if (c.rectifier) {
       const int mode = bridge_mode_[&c - circuits_.data()];
       const int m = conduction(c, mode);
-      const bool closed = std::abs(mode) == 2;
       Jm.add(c.q, c.q, m == 0 ? cj : 0.0);
       Jm.add(c.q, c.volt, m == 0 ? 0.0 : 1.0);
       Jm.add(c.q, c.vdc, m == 0 ? 0.0 : -double(m));
       Jm.add(c.vdc, c.vdc, cj * c.gamma + c.inv_beta_load);
       Jm.add(c.vdc, c.q, bridge_sign(c, mode) * cj);
-      if (c.resolved()) {
-        const double w2 = c.switch_omega * c.switch_omega;
-        Jm.add(c.q, c.isw, m == 0 ? 1.0 : 0.0); // Q' + j (j held at 0 while open)
-        Jm.add(c.isw, c.isw, cj + (closed ? 2.0 * c.switch_zeta * c.switch_omega : 0.0));
-        Jm.add(c.isw, c.volt, closed ? -w2 : 0.0);
-        Jm.add(c.isw, c.vdc, closed && c.series ? w2 * (mode / 2) : 0.0);
-      }
+      if (c.resolved()) push_switch_loop(c, mode, cj, Jm);
       Jm.add(c.volt, c.volt, 1.0);
       Jm.add(c.volt, c.q, -1.0);
       for (const auto& t : c.taps)
@@ -718,12 +719,7 @@ void Beam::jacobian(double t, double cj, const double* y, SparsePattern& Jm,
       // Q' + V/beta + omega0_sq phi (+ j), phi' - V, V - Q + alpha_sqrt_k Theta/l
       Jm.add(c.q, c.q, cj);
       Jm.add(c.q, c.volt, c.inv_beta);
-      if (c.resolved()) { // SSHI on the resistor
-        const bool closed = std::abs(bridge_mode_[&c - circuits_.data()]) == 2;
-        Jm.add(c.q, c.isw, 1.0);
-        Jm.add(c.isw, c.isw, cj + (closed ? 2.0 * c.switch_zeta * c.switch_omega : 0.0));
-        Jm.add(c.isw, c.volt, closed ? -c.switch_omega * c.switch_omega : 0.0);
-      }
+      if (c.resolved()) push_switch_loop(c, bridge_mode_[&c - circuits_.data()], cj, Jm); // on the resistor
       if (c.inductor) {
         Jm.add(c.q, c.phi, c.omega0_sq);
         Jm.add(c.phi, c.phi, cj);
@@ -895,12 +891,12 @@ void Beam::bridge_roots(const BeamKinematics& kin, double* g) const {
       g[k++] = bc.sshi ? s * kin.cswitch[c] + jeps : s * v + eps;
       // Parallel SSHI on the bridge: V reaching the opposite rail -s (V_dc + 2 V_f) while
       // the loop still rings (series SSHI rings about the rail; on a resistor, no rail).
-      g[k++] = bc.sshi && !bc.driver_triggered() ? s * v + lim + eps : 1.0;
-    } else if (m == 1 && bc.driver_triggered()) {
+      g[k++] = bc.sshi && !bc.motion_triggered() ? s * v + lim + eps : 1.0;
+    } else if (m == 1 && bc.motion_triggered()) {
       // A motion-triggered switch held off: its clock reaching hold_off re-arms it.
       g[k++] = 1.0;
       g[k++] = kin.chold[c] - bc.hold_off;
-    } else if (bc.driver_triggered()) {
+    } else if (bc.motion_triggered()) {
       // The extrema of Theta: with Q held, V' = -alpha sqrt(K*) Theta'/l, and V restarts
       // from 0 at each extraction, so each is a maximum of |V|. The root is the mechanical
       // rate, which the extraction's jump of V and Q leaves alone (a root on V V' would
@@ -927,9 +923,9 @@ std::vector<int> Beam::bridge_root_directions() const {
       d.insert(d.end(), {0, 0});
     else if (std::abs(bridge_mode_[c]) == 2)
       d.insert(d.end(), {-1, -1}); // the closed switch's current (voltage) through 0; the rail
-    else if (bridge_mode_[c] == 1 && circuits_[c].driver_triggered())
+    else if (bridge_mode_[c] == 1 && circuits_[c].motion_triggered())
       d.insert(d.end(), {0, +1}); // the hold-off's clock reaching hold_off
-    else if (circuits_[c].driver_triggered())
+    else if (circuits_[c].motion_triggered())
       d.insert(d.end(), {0, 0}); // Theta at a maximum or a minimum
     else if (bridge_mode_[c] == 0)
       d.insert(d.end(), {+1, -1}); // V rising through V_dc + 2V_f, falling through -(...)
@@ -947,7 +943,7 @@ void Beam::set_bridge_modes(const std::vector<int>& modes) const {
     if (std::abs(modes[c]) > 2 || (modes[c] != 0 && !circuits_[c].switching()) ||
         (std::abs(modes[c]) == 2 && !circuits_[c].resolved()) ||
         (modes[c] != 0 && circuits_[c].shockley) ||
-        (std::abs(modes[c]) == 1 && circuits_[c].driver_triggered() &&
+        (std::abs(modes[c]) == 1 && circuits_[c].motion_triggered() &&
          !(modes[c] == 1 && circuits_[c].held())))
       throw std::invalid_argument(
           fmt::format("set_bridge_modes: mode {} for circuit {}", modes[c], c));
@@ -969,7 +965,7 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
     if (std::abs(m) == 2) {
       if (r0 == 0 && r1 == 0) continue;
       const double v = y[bc.volt], lim = bc.rectifier ? y[bc.vdc] + bc.bridge_drop : 0.0;
-      if (bc.driver_triggered() && bc.sshi) {
+      if (bc.motion_triggered() && bc.sshi) {
         // Series SSHI, SSHI on a resistor: the loop's current has rung back to zero (the
         // bridge blocks it in series); its leftover is the root tolerance's.
         open_switch(c, y, dissipated, false);
@@ -989,10 +985,10 @@ int Beam::switch_bridges(double t, const int* roots_found, std::vector<double>& 
           jump[c] = 2;
         }
       }
-    } else if (bc.driver_triggered() && m == 1) {
+    } else if (bc.motion_triggered() && m == 1) {
       if (r1 == 0) continue;
       m = 0; // the hold-off is over: armed again
-    } else if (bc.driver_triggered()) {
+    } else if (bc.motion_triggered()) {
       if (r0 == 0) continue;
       const double v = y[bc.volt];
       // Series SSHI: the bridge conducts only for |V| beyond its rail.

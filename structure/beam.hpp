@@ -124,7 +124,7 @@ struct BeamCircuit {
   /// Has modes and roots (bridge_mode): a bridge, or an SSHI on its resistor.
   bool switching() const { return rectifier || ac; }
   /// Switched at the extrema of Theta (the driver): SECE, series SSHI, SSHI on a resistor.
-  bool driver_triggered() const { return sece || series || ac; }
+  bool motion_triggered() const { return sece || series || ac; }
 };
 
 /// Everything derived from (t, y) that residual, Jacobian and diagnostics share.

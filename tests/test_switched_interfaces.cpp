@@ -96,23 +96,29 @@ double theory_power(const Params& p) {
 /// The load's optimum, R_L C_e = pi / (omega (1 - gamma)) (the standard: gamma = -1).
 double optimum_load_beta(double omega, double gamma) { return kPi / (omega * (1 - gamma)); }
 
-/// The power delivered into C_s and R_L over the last `periods` periods: the stored
-/// energy's rise plus the load's work (the trapezoid rule on the samples), over the span.
-double delivered_power(const RunOutput& out, double omega, int periods) {
+/// The mean power over the last `periods` periods of the column `rate` (the trapezoid rule
+/// on the samples) plus the rise of the energy column `stored` (-1: none) over them.
+double window_power(const RunOutput& out, int rate, int stored, double omega, int periods) {
   const double t1 = out.samples.back().t, t0 = t1 - periods * 2 * kPi / omega;
   double work = 0, e0 = 0, ta = 0;
   const Sample* prev = nullptr;
   for (const Sample& s : out.samples) {
     if (s.t < t0 - 1e-9) continue;
     if (!prev) {
-      e0 = s.extra[kEstore];
+      e0 = stored >= 0 ? s.extra[stored] : 0.0;
       ta = s.t;
     } else {
-      work += 0.5 * (s.t - prev->t) * (s.extra[kPdc] + prev->extra[kPdc]);
+      work += 0.5 * (s.t - prev->t) * (s.extra[rate] + prev->extra[rate]);
     }
     prev = &s;
   }
-  return (prev->extra[kEstore] - e0 + work) / (prev->t - ta);
+  return ((stored >= 0 ? prev->extra[stored] - e0 : 0.0) + work) / (prev->t - ta);
+}
+
+/// The power delivered into C_s and R_L over the last `periods` periods: the stored
+/// energy's rise plus the load's work, over the span.
+double delivered_power(const RunOutput& out, double omega, int periods) {
+  return window_power(out, kPdc, kEstore, omega, periods);
 }
 
 /// The energy delivered into C_s and R_L over the whole run: C_s's energy at the end (it
@@ -444,21 +450,10 @@ TEST_SUITE("shockley_bridge" * piezoflag::testing::unit) {
 
 namespace {
 
-/// The resistor's energy rate over the last `periods` periods (e<k>_p, the trapezoid rule
-/// on the samples: sample_dt must resolve the on-time).
+/// The resistor's energy rate over the last `periods` periods (e<k>_p; sample_dt must
+/// resolve the on-time).
 double resistor_power(const RunOutput& out, double omega, int periods) {
-  const double t1 = out.samples.back().t, t0 = t1 - periods * 2 * kPi / omega;
-  double work = 0, ta = 0;
-  const Sample* prev = nullptr;
-  for (const Sample& s : out.samples) {
-    if (s.t < t0 - 1e-9) continue;
-    if (prev)
-      work += 0.5 * (s.t - prev->t) * (s.extra[kP] + prev->extra[kP]);
-    else
-      ta = s.t;
-    prev = &s;
-  }
-  return work / (prev->t - ta);
+  return window_power(out, kP, -1, omega, periods);
 }
 
 /// The weak-coupling heave scene of an SSHI on a resistor R C_e = tau, on-time t_sw (0: the

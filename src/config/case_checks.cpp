@@ -243,8 +243,7 @@ void check_electrode(const Section& e, const ElectrodeParams& el) {
                      "\"series_sshi\" and \"sshi_ac\" are triggered by the motion)",
                      e.full("hold_off"), el.hold_off, e.full("load"), to_string(el.load)),
          e.source("hold_off"));
-  if ((el.load == ElectrodeLoad::SeriesSshi || el.load == ElectrodeLoad::SshiAc) &&
-      el.switching_time == 0.0 && el.hold_off == 0.0)
+  if (el.is_sshi() && el.motion_triggered() && el.switching_time == 0.0 && el.hold_off == 0.0)
     fail(fmt::format("{} = 0 and {} = 0 are not allowed together with {} = \"{}\": allowed "
                      "0 < switching_time <= 1 or hold_off > 0 (an instantaneous inversion "
                      "triggered by the motion fires again on the ringing it starts; give the "
